@@ -1,0 +1,106 @@
+cmake_minimum_required(VERSION 3.22)
+project(gppc VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GPPC_BUILD_CLI "Build the gppc command-line tool (needs PCL, OpenCV, CLI11, yaml-cpp)" ON)
+option(GPPC_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(GPPC_BUILD_BENCH "Build the benchmarks (needs Google Benchmark, PCL, OpenCV)" OFF)
+option(GPPC_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+
+function(gppc_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow)
+  if(GPPC_WARNINGS_AS_ERRORS)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+# --- core library: the method, plain Eigen types, no PCL, no ROS, never prints -------------
+add_library(gppc
+  src/config.cpp
+  src/ground_plane.cpp
+  src/projection.cpp
+  src/grid_map.cpp
+  src/body_model.cpp
+  src/template_bank.cpp
+  src/body_matcher.cpp
+  src/detector.cpp)
+add_library(gppc::gppc ALIAS gppc)
+target_include_directories(gppc PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(gppc PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
+find_package(Threads REQUIRED)
+target_link_libraries(gppc PRIVATE Threads::Threads)
+gppc_warnings(gppc)
+
+# --- simulator and evaluation: scenes with ground truth, metrics -----------------------------
+add_library(gppc_sim src/sim/render.cpp src/sim/generate.cpp src/eval/evaluate.cpp)
+add_library(gppc::sim ALIAS gppc_sim)
+target_link_libraries(gppc_sim PUBLIC gppc PRIVATE fmt::fmt)
+gppc_warnings(gppc_sim)
+
+if(GPPC_BUILD_CLI)
+  # Debian's PCL config loads VTK, whose MPI module needs the MPI::MPI_C target.
+  find_package(MPI COMPONENTS C QUIET)
+  find_package(PCL 1.10 REQUIRED COMPONENTS common io)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+  find_package(CLI11 REQUIRED)
+  find_package(yaml-cpp REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+
+  # File formats, config files and pictures: the adapters between the world and the core.
+  add_library(gppc_io STATIC apps/cloud_io.cpp apps/config_yaml.cpp apps/draw.cpp
+                             apps/json_io.cpp)
+  target_include_directories(gppc_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
+  target_include_directories(gppc_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(gppc_io PUBLIC gppc gppc_sim nlohmann_json::nlohmann_json ${OpenCV_LIBS}
+                                PRIVATE ${PCL_LIBRARIES} yaml-cpp fmt::fmt)
+  gppc_warnings(gppc_io)
+  # PCL's headers shadow names.
+  target_compile_options(gppc_io PRIVATE -Wno-shadow)
+
+  add_executable(gppc_cli apps/main.cpp)
+  set_target_properties(gppc_cli PROPERTIES OUTPUT_NAME gppc)
+  target_link_libraries(gppc_cli PRIVATE gppc_io CLI11::CLI11 fmt::fmt)
+  target_compile_definitions(gppc_cli PRIVATE GPPC_VERSION="${PROJECT_VERSION}")
+  gppc_warnings(gppc_cli)
+endif()
+
+if(GPPC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(GPPC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# --- install and export: find_package(gppc) gives gppc::gppc --------------------------------
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS gppc EXPORT gppcTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/gppc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        PATTERN "sim" EXCLUDE PATTERN "eval" EXCLUDE)
+install(EXPORT gppcTargets NAMESPACE gppc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gppc)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/gppcConfig.cmake.in
+     "@PACKAGE_INIT@\ninclude(CMakeFindDependencyMacro)\nfind_dependency(Eigen3 3.3 NO_MODULE)\nfind_dependency(Threads)\nfind_dependency(fmt)\ninclude(\${CMAKE_CURRENT_LIST_DIR}/gppcTargets.cmake)\n")
+configure_package_config_file(${CMAKE_CURRENT_BINARY_DIR}/gppcConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/gppcConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gppc)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gppcConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gppcConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/gppcConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gppc)
+if(GPPC_BUILD_CLI)
+  install(TARGETS gppc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

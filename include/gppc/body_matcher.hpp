@@ -1,0 +1,59 @@
+// Stage 4: bodies in the grid map by rotated template matching (paper, Sec. IV-D).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "gppc/config.hpp"
+#include "gppc/grid_map.hpp"
+#include "gppc/template_bank.hpp"
+
+namespace gppc {
+
+/// A body found in the grid map, in plane coordinates (GroundFrame u, v) [m].
+struct BodyMatch {
+  float score = 0.0f;           ///< [0, 1]
+  int template_index = -1;      ///< into the bank
+  float heading = 0.0f;         ///< angle of the feet->head axis from +u toward +v [rad]
+  Eigen::Vector2f center = Eigen::Vector2f::Zero();  ///< footprint centroid
+  Eigen::Vector2f head = Eigen::Vector2f::Zero();
+  Eigen::Vector2f feet = Eigen::Vector2f::Zero();
+  float length = 0.0f;
+  float width = 0.0f;
+};
+
+/// Matches a template bank against grid maps. Each template is rotated once, at
+/// construction, in steps of config.angle_step_deg over the full circle (the head end matters).
+///
+/// Beyond the paper's binary TM_CCOEFF matching: the score of a placement counts the evidence
+/// of three cell states. A template body cell that is occupied earns up to 1 (more when the
+/// observed height agrees with the body's expected height profile: a flat box top does not),
+/// one seen free costs 1, one unknown (hidden or out of view) costs little; occupied cells in a
+/// ring around the body cost too (a body does not continue into furniture). The sum over body
+/// cells, divided by their number and clamped at 0, is the score.
+///
+/// Candidate regions are the connected groups of occupied cells (gaps under join_radius
+/// bridged); placements are searched around each on a half-resolution grid, the best refined
+/// at full resolution, and overlapping detections suppressed (weaker centre within
+/// nms_distance).
+class BodyMatcher {
+ public:
+  BodyMatcher(TemplateBank bank, const MatchConfig& config);
+  ~BodyMatcher();
+  BodyMatcher(BodyMatcher&&) noexcept;
+  BodyMatcher& operator=(BodyMatcher&&) noexcept;
+
+  [[nodiscard]] std::vector<BodyMatch> match(const GridMap& grid) const;
+  /// Score of one placement at full resolution: template t turned by `rotation` [rad] (its
+  /// body-frame +x onto the grid's +u rotated toward +v) with its centroid at cell (col, row).
+  /// For tests and diagnostics.
+  [[nodiscard]] float scoreAt(const GridMap& grid, int t, float rotation, float col,
+                              float row) const;
+  [[nodiscard]] const TemplateBank& bank() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gppc

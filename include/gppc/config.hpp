@@ -1,0 +1,75 @@
+// The one configuration of the detector. Every default and unit lives here; the CLI's YAML
+// keys and the ROS parameters carry the same names and take these values as their defaults.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+namespace gppc {
+
+/// Ground plane by RANSAC (paper, Sec. IV-A and Alg. 2).
+struct GroundConfig {
+  float distance_threshold = 0.02f;  ///< inlier band t of Alg. 2 at zero range [m]
+  /// Growth of the band with range r: t(r) = distance_threshold + noise_growth * r^2 [1/m].
+  /// Structured-light depth noise grows with the square of depth (~17 mm at 3 m for an Xtion);
+  /// a fixed band leaves far floor points outside it as striped "obstacles". 0 for LiDAR.
+  float noise_growth = 0.003f;
+  float probability = 0.99f;  ///< p of Eq. (1)-(2): chance that one sample is outlier-free
+  int max_iterations = 2000;  ///< cap on N from Eq. (2) per plane hypothesis search
+  /// Expected up direction in the sensor frame (need not be unit). Optical frames (x right,
+  /// y down, z forward) have up = -y; LiDAR frames (x forward, y left, z up) have up = +z.
+  std::array<float, 3> up = {0.0f, -1.0f, 0.0f};
+  /// Largest angle between the floor normal and `up` [deg]. 65 admits a camera pitched down
+  /// 60 deg; walls facing a level camera (90 deg) are never taken for the floor.
+  float max_tilt_deg = 65.0f;
+  float min_ground_fraction = 0.02f;  ///< least share of valid points on the floor [0..1]
+  int min_ground_points = 200;        ///< least number of floor points
+  int sample_size = 4096;   ///< points that score each hypothesis (a seeded subsample) [count]
+  int refit_size = 20000;   ///< points the least-squares refit and the floor test use [count]
+  float normal_voxel_size = 0.15f;  ///< voxel for the local-normal prefilter [m]
+  int max_planes = 3;       ///< admissible planes compared before choosing the floor
+  std::uint64_t seed = 1;   ///< seed of the random sampling: same seed, same plane
+};
+
+/// Removal of the plane's points and orthogonal projection of the rest (paper, Sec. IV-B).
+struct ProjectionConfig {
+  /// Lowest height above the floor that is kept [m]. The ground band of each point
+  /// (GroundConfig t(r)) is also removed, whichever is higher.
+  float min_height = 0.03f;
+  /// Highest height kept [m]. A lying body is below ~0.5 m; walls above it, table tops and
+  /// chair seats (0.45 m and up) are mostly outside. The matcher rejects what remains.
+  float max_height = 0.6f;
+};
+
+/// Grid map on the ground plane (paper, Sec. IV-C, Eq. (9)).
+struct GridConfig {
+  float cell_size = 0.02f;  ///< edge of a square cell [m]
+  float max_range = 10.0f;  ///< points farther than this from the sensor's foot are dropped [m]
+};
+
+/// Body detection on the grid map by rotated template matching (paper, Sec. IV-D).
+struct MatchConfig {
+  float angle_step_deg = 5.0f;    ///< rotation step of the templates [deg]
+  float score_threshold = 0.55f;  ///< least score of a reported casualty [0..1]
+  float nms_distance = 0.6f;      ///< a weaker detection whose centre is closer is dropped [m]
+  float min_blob_area = 0.08f;    ///< least occupied area of a candidate region [m^2]
+  float max_blob_extent = 3.2f;   ///< largest diagonal of a candidate region [m]
+  float join_radius = 0.06f;      ///< gaps narrower than this join one region [m]
+  /// Template bank file written by `gppc templates`; empty: the bank built into the library.
+  std::string template_bank;
+  int threads = 1;  ///< worker threads for matching; 1: none. Results do not depend on it.
+};
+
+struct DetectorConfig {
+  GroundConfig ground;
+  ProjectionConfig projection;
+  GridConfig grid;
+  MatchConfig match;
+};
+
+/// Throws gppc::InvalidArgument naming the first absurd value (negative sizes, p outside
+/// (0,1), a zero up vector, ...).
+void validate(const DetectorConfig& config);
+
+}  // namespace gppc

@@ -1,0 +1,497 @@
+#include "gppc/body_matcher.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <thread>
+
+#include <fmt/format.h>
+
+namespace gppc {
+
+namespace {
+
+constexpr float kPi = static_cast<float>(M_PI);
+
+// Evidence weights of the score (see the class comment). Chosen with `gppc eval`.
+constexpr float kOccupiedBase = 0.5f;     // an occupied body cell, whatever its height
+constexpr float kHeightWeight = 0.5f;     // ... plus this much when its height agrees
+constexpr float kHeightTolerance = 0.12f; // height disagreement that earns nothing [m]
+constexpr float kFreePenalty = 1.0f;      // a body cell seen as bare floor
+constexpr float kUnknownPenalty = 0.15f;  // a body cell that nothing was seen in
+constexpr float kRingPenalty = 0.5f;      // an occupied cell just outside the body
+constexpr float kRingWidth = 0.08f;       // [m]
+constexpr float kCoarseFloor = 0.7f;      // coarse placements below this share of the threshold are dropped
+
+enum : std::uint8_t { kUnknown = 0, kOccupied = 1, kFree = 2 };
+
+struct BodyCell {
+  std::int16_t dc, dr;
+  float h;
+};
+struct RingCell {
+  std::int16_t dc, dr;
+};
+struct Rotated {
+  std::vector<BodyCell> body;
+  std::vector<RingCell> ring;
+};
+
+/// The grid at one resolution, as cell states and heights.
+struct LevelMap {
+  int cols = 0, rows = 0;
+  std::vector<std::uint8_t> state;
+  std::vector<float> height;
+};
+
+/// Template t rotated by theta, sampled on cells of size `cell` (nearest source cell).
+Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float cell) {
+  const float reach = 0.5f * std::hypot(t.cols, t.rows) * src_cell + kRingWidth + cell;
+  const int R = static_cast<int>(std::ceil(reach / cell));
+  const int side = 2 * R + 1;
+  std::vector<float> canvas(static_cast<std::size_t>(side) * side, 0.0f);
+  const float c = std::cos(theta), s = std::sin(theta);
+  for (int dr = -R; dr <= R; ++dr)
+    for (int dc = -R; dc <= R; ++dc) {
+      // Body-frame position of the grid offset: R(-theta) * offset.
+      const float x = (c * dc + s * dr) * cell, y = (-s * dc + c * dr) * cell;
+      const int sc = static_cast<int>(std::lround(x / src_cell)) + t.cols / 2;
+      const int sr = static_cast<int>(std::lround(y / src_cell)) + t.rows / 2;
+      if (sc < 0 || sr < 0 || sc >= t.cols || sr >= t.rows) continue;
+      canvas[static_cast<std::size_t>(dr + R) * side + (dc + R)] =
+          t.height[static_cast<std::size_t>(sr) * t.cols + sc];
+    }
+  Rotated out;
+  const int ring = std::max(1, static_cast<int>(std::lround(kRingWidth / cell)));
+  for (int dr = -R; dr <= R; ++dr)
+    for (int dc = -R; dc <= R; ++dc) {
+      const float h = canvas[static_cast<std::size_t>(dr + R) * side + (dc + R)];
+      if (h > 0.0f) {
+        out.body.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr), h});
+        continue;
+      }
+      bool near = false;
+      for (int y = std::max(-R, dr - ring); y <= std::min(R, dr + ring) && !near; ++y)
+        for (int x = std::max(-R, dc - ring); x <= std::min(R, dc + ring) && !near; ++x)
+          near = canvas[static_cast<std::size_t>(y + R) * side + (x + R)] > 0.0f &&
+                 (x - dc) * (x - dc) + (y - dr) * (y - dr) <= ring * ring;
+      if (near) out.ring.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr)});
+    }
+  return out;
+}
+
+/// Score of a placement; returns a negative value as soon as the score is sure to stay
+/// below `prune_below` (exact pruning: every remaining body cell could add at most 1).
+float placementScore(const LevelMap& m, const Rotated& t, int col, int row, float prune_below) {
+  const float n = static_cast<float>(t.body.size());
+  float sum = 0.0f;
+  std::size_t k = 0;
+  for (const BodyCell& b : t.body) {
+    const int x = col + b.dc, y = row + b.dr;
+    std::uint8_t st = kUnknown;
+    float h = 0.0f;
+    if (x >= 0 && y >= 0 && x < m.cols && y < m.rows) {
+      const std::size_t i = static_cast<std::size_t>(y) * m.cols + x;
+      st = m.state[i];
+      h = m.height[i];
+    }
+    if (st == kOccupied)
+      sum += kOccupiedBase +
+             kHeightWeight * std::max(0.0f, 1.0f - std::abs(h - b.h) / kHeightTolerance);
+    else if (st == kFree)
+      sum -= kFreePenalty;
+    else
+      sum -= kUnknownPenalty;
+    if ((++k & 63) == 0 && (sum + (n - static_cast<float>(k))) < prune_below * n) return -1.0f;
+  }
+  for (const RingCell& r : t.ring) {
+    const int x = col + r.dc, y = row + r.dr;
+    if (x >= 0 && y >= 0 && x < m.cols && y < m.rows &&
+        m.state[static_cast<std::size_t>(y) * m.cols + x] == kOccupied)
+      sum -= kRingPenalty;
+  }
+  return std::max(0.0f, sum / n);
+}
+
+/// Box max filter of radius r over a byte image (separable).
+std::vector<std::uint8_t> dilate(const std::vector<std::uint8_t>& in, int cols, int rows, int r) {
+  std::vector<std::uint8_t> tmp(in.size()), out(in.size());
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < cols; ++x) {
+      std::uint8_t v = 0;
+      for (int k = std::max(0, x - r); k <= std::min(cols - 1, x + r) && !v; ++k)
+        v = in[static_cast<std::size_t>(y) * cols + k];
+      tmp[static_cast<std::size_t>(y) * cols + x] = v;
+    }
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < cols; ++x) {
+      std::uint8_t v = 0;
+      for (int k = std::max(0, y - r); k <= std::min(rows - 1, y + r) && !v; ++k)
+        v = tmp[static_cast<std::size_t>(k) * cols + x];
+      out[static_cast<std::size_t>(y) * cols + x] = v;
+    }
+  return out;
+}
+
+std::vector<std::uint8_t> erode(const std::vector<std::uint8_t>& in, int cols, int rows, int r) {
+  std::vector<std::uint8_t> inv(in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) inv[i] = in[i] ? 0 : 1;
+  auto d = dilate(inv, cols, rows, r);
+  for (auto& v : d) v = v ? 0 : 1;
+  return d;
+}
+
+/// Full-resolution level: occupancy closed over one-cell gaps (sparse sensor rows), the
+/// filled cells taking the highest neighbouring height.
+LevelMap fineLevel(const GridMap& g) {
+  LevelMap m;
+  m.cols = g.cols, m.rows = g.rows;
+  const auto closed = erode(dilate(g.occupied, g.cols, g.rows, 1), g.cols, g.rows, 1);
+  m.state.assign(closed.size(), kUnknown);
+  m.height = g.max_height;
+  for (int y = 0; y < g.rows; ++y)
+    for (int x = 0; x < g.cols; ++x) {
+      const std::size_t i = g.index(x, y);
+      if (closed[i] || g.occupied[i]) {
+        m.state[i] = kOccupied;
+        if (!g.occupied[i]) {
+          float h = 0.0f;
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx)
+              if (g.contains(x + dx, y + dy)) h = std::max(h, g.max_height[g.index(x + dx, y + dy)]);
+          m.height[i] = h;
+        }
+      } else if (g.free[i]) {
+        m.state[i] = kFree;
+      }
+    }
+  return m;
+}
+
+/// Half resolution: a cell is occupied when any of its four is, free when none is occupied
+/// and at least two are free.
+LevelMap coarseLevel(const LevelMap& f) {
+  LevelMap m;
+  m.cols = (f.cols + 1) / 2, m.rows = (f.rows + 1) / 2;
+  m.state.assign(static_cast<std::size_t>(m.cols) * m.rows, kUnknown);
+  m.height.assign(m.state.size(), 0.0f);
+  for (int y = 0; y < m.rows; ++y)
+    for (int x = 0; x < m.cols; ++x) {
+      int occ = 0, fr = 0;
+      float h = 0.0f;
+      for (int dy = 0; dy < 2; ++dy)
+        for (int dx = 0; dx < 2; ++dx) {
+          const int fx = 2 * x + dx, fy = 2 * y + dy;
+          if (fx >= f.cols || fy >= f.rows) continue;
+          const std::size_t i = static_cast<std::size_t>(fy) * f.cols + fx;
+          occ += f.state[i] == kOccupied;
+          fr += f.state[i] == kFree;
+          h = std::max(h, f.height[i]);
+        }
+      const std::size_t j = static_cast<std::size_t>(y) * m.cols + x;
+      m.state[j] = occ ? kOccupied : (fr >= 2 ? kFree : kUnknown);
+      m.height[j] = h;
+    }
+  return m;
+}
+
+struct Seed {
+  Eigen::Vector2f center;  // fine cell coordinates
+  float axis;              // principal direction of the region [rad]
+  bool elongated;
+  float along, across;     // search half-extents [fine cells]
+};
+
+struct Shape {
+  Eigen::Vector2f mean;
+  float axis;
+  float elongation;
+};
+
+Shape shapeOf(const std::vector<Eigen::Vector2f>& cells) {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& c : cells) mean += c.cast<double>();
+  mean /= static_cast<double>(cells.size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const auto& c : cells) {
+    const Eigen::Vector2d q = c.cast<double>() - mean;
+    cov += q * q.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(cov);
+  const Eigen::Vector2d major = solver.eigenvectors().col(1);
+  const double ratio = std::sqrt(std::max(solver.eigenvalues()(1), 1e-9) /
+                                 std::max(solver.eigenvalues()(0), 1e-9));
+  return {mean.cast<float>(), static_cast<float>(std::atan2(major.y(), major.x())),
+          static_cast<float>(ratio)};
+}
+
+}  // namespace
+
+struct BodyMatcher::Impl {
+  TemplateBank bank;
+  MatchConfig config;
+  int angles = 72;
+  std::vector<float> template_axis;          // principal axis of each template [rad]
+  std::vector<float> template_reach;         // farthest body cell from the centroid [cells]
+  float max_template_reach = 0.0f;
+  std::vector<std::vector<Rotated>> fine;    // [template][angle]
+  std::vector<std::vector<Rotated>> coarse;  // [template][angle]
+
+  [[nodiscard]] float theta(int a) const { return 2.0f * kPi * static_cast<float>(a) / angles; }
+  [[nodiscard]] int wrap(int a) const { return ((a % angles) + angles) % angles; }
+
+  std::vector<Seed> seeds(const GridMap& g) const;
+  std::vector<BodyMatch> searchSeed(const LevelMap& fine_map, const LevelMap& coarse_map,
+                                    const GridMap& g, const Seed& seed) const;
+};
+
+BodyMatcher::BodyMatcher(TemplateBank bank, const MatchConfig& config)
+    : impl_(std::make_unique<Impl>()) {
+  if (bank.templates.empty()) throw InvalidArgument("the template bank is empty");
+  if (!(config.angle_step_deg > 0.0f) || config.angle_step_deg > 90.0f)
+    throw InvalidArgument(
+        fmt::format("match.angle_step_deg must be in (0, 90], got {}", config.angle_step_deg));
+  impl_->bank = std::move(bank);
+  impl_->config = config;
+  impl_->angles = std::max(4, static_cast<int>(std::lround(360.0f / config.angle_step_deg)));
+  const float cell = impl_->bank.cell_size;
+  for (const BodyTemplate& t : impl_->bank.templates) {
+    std::vector<Eigen::Vector2f> cells;
+    for (int r = 0; r < t.rows; ++r)
+      for (int c = 0; c < t.cols; ++c)
+        if (t.height[static_cast<std::size_t>(r) * t.cols + c] > 0.0f)
+          cells.emplace_back(static_cast<float>(c), static_cast<float>(r));
+    impl_->template_axis.push_back(shapeOf(cells).axis);
+    float reach = 0.0f;
+    for (const auto& c : cells)
+      reach = std::max(reach, (c - Eigen::Vector2f(t.cols / 2, t.rows / 2)).norm());
+    impl_->template_reach.push_back(reach + 1.0f);
+    impl_->max_template_reach = std::max(impl_->max_template_reach, reach + 1.0f);
+    std::vector<Rotated> f, c;
+    for (int a = 0; a < impl_->angles; ++a) {
+      f.push_back(rotateTemplate(t, cell, impl_->theta(a), cell));
+      c.push_back(rotateTemplate(t, cell, impl_->theta(a), 2.0f * cell));
+    }
+    impl_->fine.push_back(std::move(f));
+    impl_->coarse.push_back(std::move(c));
+  }
+}
+
+BodyMatcher::~BodyMatcher() = default;
+BodyMatcher::BodyMatcher(BodyMatcher&&) noexcept = default;
+BodyMatcher& BodyMatcher::operator=(BodyMatcher&&) noexcept = default;
+
+const TemplateBank& BodyMatcher::bank() const { return impl_->bank; }
+
+std::vector<Seed> BodyMatcher::Impl::seeds(const GridMap& g) const {
+  const float cell = g.cell_size;
+  const int join = std::max(1, static_cast<int>(std::lround(config.join_radius / cell)));
+  const auto joined = dilate(g.occupied, g.cols, g.rows, join);
+  std::vector<int> label(joined.size(), -1);
+  std::vector<Seed> out;
+  std::vector<std::size_t> stack;
+  const float min_cells = config.min_blob_area / (cell * cell);
+  for (std::size_t start = 0; start < joined.size(); ++start) {
+    if (!joined[start] || label[start] >= 0) continue;
+    // Flood fill one region (8-connected) and gather its occupied cells.
+    std::vector<Eigen::Vector2f> cells;
+    stack.assign(1, start);
+    label[start] = 1;
+    while (!stack.empty()) {
+      const std::size_t i = stack.back();
+      stack.pop_back();
+      const int x = static_cast<int>(i % g.cols), y = static_cast<int>(i / g.cols);
+      if (g.occupied[i]) cells.emplace_back(static_cast<float>(x), static_cast<float>(y));
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (!g.contains(x + dx, y + dy)) continue;
+          const std::size_t j = g.index(x + dx, y + dy);
+          if (joined[j] && label[j] < 0) {
+            label[j] = 1;
+            stack.push_back(j);
+          }
+        }
+    }
+    if (static_cast<float>(cells.size()) < min_cells) continue;
+    Eigen::Vector2f lo(1e9f, 1e9f), hi(-1e9f, -1e9f);
+    for (const auto& c : cells) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+    const float extent = (hi - lo).norm() * cell;
+    const auto addSeed = [&](const std::vector<Eigen::Vector2f>& part) {
+      const Shape s = shapeOf(part);
+      const bool elongated = s.elongation > 1.8f;
+      // Search window around the region's centre: long along an elongated region (a body
+      // partly out of view or hidden is shorter than its template), small otherwise.
+      out.push_back({s.mean, s.axis, elongated, (elongated ? 0.24f : 0.14f) / cell,
+                     (elongated ? 0.08f : 0.14f) / cell});
+    };
+    if (extent <= config.max_blob_extent) {
+      addSeed(cells);
+      continue;
+    }
+    // A large region (a body against furniture, or furniture alone): seed every 0.5 m tile
+    // that holds enough of it, shaped by its cells within 0.9 m.
+    const float tile = 0.5f / cell, radius = 0.9f / cell;
+    for (float ty = lo.y(); ty <= hi.y(); ty += tile)
+      for (float tx = lo.x(); tx <= hi.x(); tx += tile) {
+        const Eigen::Vector2f centre(tx + tile / 2, ty + tile / 2);
+        std::vector<Eigen::Vector2f> near;
+        int inside = 0;
+        for (const auto& c : cells) {
+          const Eigen::Vector2f d = c - centre;
+          if (d.squaredNorm() <= radius * radius) near.push_back(c);
+          inside += std::abs(d.x()) <= tile / 2 && std::abs(d.y()) <= tile / 2;
+        }
+        if (static_cast<float>(inside) >= 0.25f * min_cells) addSeed(near);
+      }
+  }
+  return out;
+}
+
+std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
+                                                     const LevelMap& coarse_map,
+                                                     const GridMap& g, const Seed& seed) const {
+  struct Hypothesis {
+    float score;
+    int t, a, col, row;
+  };
+  // 1. Coarse search: every template, the rotations that align its principal axis with the
+  //    region's (all rotations for a round region), positions around the region's centre.
+  std::vector<Hypothesis> best;  // the best few, distinct templates
+  constexpr std::size_t kKeep = 3;
+  const float ca = std::cos(seed.axis), sa = std::sin(seed.axis);
+  const int half_span = static_cast<int>(std::lround(25.0f / (360.0f / angles)));
+
+  // Exact bound: a body cell earns at most 1, so a template whose reach around the searched
+  // positions holds fewer occupied cells than score_threshold * (its body cells) cannot be
+  // reported. Distances of the occupied cells from the seed, sorted, give those counts.
+  const float search_reach = std::max(seed.along, seed.across) + 3.0f;
+  const float max_reach = search_reach + max_template_reach;
+  std::vector<float> distances;
+  const int x0 = std::max(0, static_cast<int>(seed.center.x() - max_reach));
+  const int x1 = std::min(fine_map.cols - 1, static_cast<int>(seed.center.x() + max_reach) + 1);
+  const int y0 = std::max(0, static_cast<int>(seed.center.y() - max_reach));
+  const int y1 = std::min(fine_map.rows - 1, static_cast<int>(seed.center.y() + max_reach) + 1);
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x)
+      if (fine_map.state[static_cast<std::size_t>(y) * fine_map.cols + x] == kOccupied)
+        distances.push_back((Eigen::Vector2f(x, y) - seed.center).norm());
+  std::sort(distances.begin(), distances.end());
+
+  for (int t = 0; t < static_cast<int>(bank.templates.size()); ++t) {
+    const auto within = std::upper_bound(distances.begin(), distances.end(),
+                                         search_reach + template_reach[t]) - distances.begin();
+    if (static_cast<float>(within) < config.score_threshold * static_cast<float>(fine[t][0].body.size()))
+      continue;
+    std::vector<int> angle_set;
+    if (seed.elongated) {
+      const float base = seed.axis - template_axis[t];
+      const int a0 = static_cast<int>(std::lround(base / (2.0f * kPi) * angles));
+      for (int flip = 0; flip < 2; ++flip)
+        for (int d = -half_span; d <= half_span; ++d) angle_set.push_back(wrap(a0 + flip * angles / 2 + d));
+    } else {
+      for (int a = 0; a < angles; ++a) angle_set.push_back(a);
+    }
+    Hypothesis top{-1.0f, t, 0, 0, 0};
+    // Coarse placements far below the threshold are not refined: the half-resolution score
+    // tracks the full one within a few hundredths (test_body_matcher checks it).
+    const float coarse_floor = kCoarseFloor * config.score_threshold;
+    for (const int a : angle_set) {
+      const Rotated& rt = coarse[t][a];
+      for (float s = -seed.along; s <= seed.along; s += 2.0f)
+        for (float q = -seed.across; q <= seed.across; q += 2.0f) {
+          const Eigen::Vector2f p = seed.center + s * Eigen::Vector2f(ca, sa) + q * Eigen::Vector2f(-sa, ca);
+          const int col = static_cast<int>(std::lround(p.x() / 2.0f));
+          const int row = static_cast<int>(std::lround(p.y() / 2.0f));
+          const float score =
+              placementScore(coarse_map, rt, col, row, std::max(top.score, coarse_floor));
+          if (score > top.score) top = {score, t, a, col, row};
+        }
+    }
+    if (top.score >= 0.0f) best.push_back(top);
+  }
+  if (best.empty()) return {};
+  std::sort(best.begin(), best.end(),
+            [](const Hypothesis& x, const Hypothesis& y) { return x.score > y.score; });
+  if (best.size() > kKeep) best.resize(kKeep);
+
+  // 2. Refine the best few at full resolution: +-1 rotation step, +-2 cells.
+  Hypothesis winner{-1.0f, 0, 0, 0, 0};
+  for (const Hypothesis& h : best) {
+    if (h.score <= 0.0f) continue;
+    for (int da = -1; da <= 1; ++da) {
+      const int a = wrap(h.a + da);
+      for (int dr = -2; dr <= 2; ++dr)
+        for (int dc = -2; dc <= 2; ++dc) {
+          const int col = 2 * h.col + dc, row = 2 * h.row + dr;
+          const float score = placementScore(fine_map, fine[h.t][a], col, row, winner.score);
+          if (score > winner.score) winner = {score, h.t, a, col, row};
+        }
+    }
+  }
+  if (winner.score < config.score_threshold) return {};
+  const BodyTemplate& t = bank.templates[winner.t];
+  const float th = theta(winner.a);
+  const Eigen::Matrix2f R = Eigen::Rotation2Df(th).toRotationMatrix();
+  BodyMatch m;
+  m.score = winner.score;
+  m.template_index = winner.t;
+  m.center = g.cellCenter(static_cast<float>(winner.col), static_cast<float>(winner.row));
+  m.head = m.center + R * t.head;
+  m.feet = m.center + R * t.feet;
+  const Eigen::Vector2f axis = m.head - m.feet;
+  m.heading = std::atan2(axis.y(), axis.x());
+  m.length = t.length;
+  m.width = t.width;
+  return {m};
+}
+
+std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
+  if (grid.cols == 0 || grid.rows == 0) return {};
+  if (std::abs(grid.cell_size - impl_->bank.cell_size) > 1e-6f)
+    throw InvalidArgument(fmt::format("grid cell size {} m differs from the template bank's {} m",
+                                      grid.cell_size, impl_->bank.cell_size));
+  const LevelMap fine_map = fineLevel(grid);
+  const LevelMap coarse_map = coarseLevel(fine_map);
+  const std::vector<Seed> seeds = impl_->seeds(grid);
+
+  std::vector<std::vector<BodyMatch>> per_seed(seeds.size());
+  const int threads = std::clamp(impl_->config.threads, 1, 64);
+  if (threads == 1 || seeds.size() < 2) {
+    for (std::size_t i = 0; i < seeds.size(); ++i)
+      per_seed[i] = impl_->searchSeed(fine_map, coarse_map, grid, seeds[i]);
+  } else {
+    // Seeds are independent; results are merged in seed order, so they do not depend on the
+    // number of threads.
+    std::atomic<std::size_t> next{0};
+    std::vector<std::thread> pool;
+    for (int k = 0; k < threads; ++k)
+      pool.emplace_back([&] {
+        for (std::size_t i; (i = next++) < seeds.size();)
+          per_seed[i] = impl_->searchSeed(fine_map, coarse_map, grid, seeds[i]);
+      });
+    for (auto& th : pool) th.join();
+  }
+  std::vector<BodyMatch> all;
+  for (auto& v : per_seed) all.insert(all.end(), v.begin(), v.end());
+  std::stable_sort(all.begin(), all.end(),
+                   [](const BodyMatch& a, const BodyMatch& b) { return a.score > b.score; });
+  std::vector<BodyMatch> kept;
+  const float nms2 = impl_->config.nms_distance * impl_->config.nms_distance;
+  for (const BodyMatch& m : all) {
+    const bool suppressed = std::any_of(kept.begin(), kept.end(), [&](const BodyMatch& k) {
+      return (k.center - m.center).squaredNorm() < nms2;
+    });
+    if (!suppressed) kept.push_back(m);
+  }
+  return kept;
+}
+
+float BodyMatcher::scoreAt(const GridMap& grid, int t, float rotation, float col, float row) const {
+  const LevelMap fine_map = fineLevel(grid);
+  const int a = impl_->wrap(static_cast<int>(std::lround(rotation / (2.0f * kPi) * impl_->angles)));
+  return placementScore(fine_map, impl_->fine.at(t).at(a), static_cast<int>(std::lround(col)),
+                        static_cast<int>(std::lround(row)), -1e9f);
+}
+
+}  // namespace gppc

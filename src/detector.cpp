@@ -1,0 +1,77 @@
+#include "gppc/detector.hpp"
+
+#include <chrono>
+
+namespace gppc {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+TemplateBank loadBank(const DetectorConfig& config) {
+  TemplateBank bank = config.match.template_bank.empty()
+                          ? makeDefaultTemplateBank(config.grid.cell_size)
+                          : loadTemplateBank(config.match.template_bank);
+  if (std::abs(bank.cell_size - config.grid.cell_size) > 1e-6f)
+    throw InvalidArgument("template bank cell size " + std::to_string(bank.cell_size) +
+                          " m differs from grid.cell_size " +
+                          std::to_string(config.grid.cell_size) + " m");
+  return bank;
+}
+
+}  // namespace
+
+Detector::Detector(DetectorConfig config)
+    : config_((validate(config), std::move(config))), matcher_(loadBank(config_), config_.match) {}
+
+DetectionResult Detector::detect(const CloudView& cloud) const {
+  DetectionResult result;
+  const auto start = Clock::now();
+
+  auto t = Clock::now();
+  result.ground = estimateGroundPlane(cloud, config_.ground);
+  result.timing_ms.ground = msSince(t);
+  if (!result.ground.found) {
+    result.timing_ms.total = msSince(start);
+    return result;
+  }
+
+  t = Clock::now();
+  const ProjectionResult projection = projectAboveGround(
+      cloud, result.ground.plane, config_.ground, config_.projection, config_.grid.max_range);
+  result.ground_inliers = projection.ground_inliers;
+  result.frame = projection.frame;
+  result.timing_ms.project = msSince(t);
+
+  t = Clock::now();
+  result.grid = buildGridMap(projection, config_.grid);
+  result.timing_ms.grid = msSince(t);
+
+  t = Clock::now();
+  result.matches = matcher_.match(result.grid);
+  result.timing_ms.match = msSince(t);
+
+  for (const BodyMatch& m : result.matches) {
+    Casualty c;
+    c.score = m.score;
+    c.center = result.frame.toSensor(m.center);
+    c.head = result.frame.toSensor(m.head);
+    c.feet = result.frame.toSensor(m.feet);
+    c.length = m.length;
+    c.width = m.width;
+    c.pose = matcher_.bank().templates.at(m.template_index).name;
+    result.casualties.push_back(std::move(c));
+  }
+  result.timing_ms.total = msSince(start);
+  return result;
+}
+
+DetectionResult detect(const CloudView& cloud, const DetectorConfig& config) {
+  return Detector(config).detect(cloud);
+}
+
+}  // namespace gppc

@@ -1,0 +1,304 @@
+#include "gppc/ground_plane.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <vector>
+
+#include "rng.hpp"
+
+namespace gppc {
+
+int ransacIterationCount(double p, double u, int m, int cap) {
+  if (u <= 0.0) return cap;
+  const double all_inliers = std::pow(std::min(u, 1.0), m);  // u^m of Eq. (1)
+  if (all_inliers >= 1.0) return 1;
+  const double n = std::log(1.0 - p) / std::log(1.0 - all_inliers);  // Eq. (2)
+  if (!std::isfinite(n) || n >= cap) return cap;
+  return std::max(1, static_cast<int>(std::ceil(n)));
+}
+
+namespace {
+
+/// Orients n.p + d = 0 so that the origin (the sensor) is on the positive side.
+std::optional<Plane> orientedPlane(Eigen::Vector3f normal, float offset) {
+  const float norm = normal.norm();
+  if (!(norm > 0.0f) || !std::isfinite(norm)) return std::nullopt;
+  normal /= norm;
+  offset /= norm;
+  if (std::abs(offset) < 1e-4f) return std::nullopt;  // through the sensor: not a floor
+  if (offset < 0.0f) {
+    normal = -normal;
+    offset = -offset;
+  }
+  return Plane{normal, offset};
+}
+
+}  // namespace
+
+std::optional<Plane> planeThroughPoints(const Point3f& a, const Point3f& b, const Point3f& c) {
+  const Eigen::Vector3f ab = b - a;
+  const Eigen::Vector3f ac = c - a;
+  const Eigen::Vector3f normal = ab.cross(ac);
+  // Nearly collinear samples give a normal dominated by noise.
+  if (normal.squaredNorm() < 1e-6f * ab.squaredNorm() * ac.squaredNorm() ||
+      normal.squaredNorm() == 0.0f)
+    return std::nullopt;
+  const Eigen::Vector3f unit = normal.normalized();
+  return orientedPlane(unit, -unit.dot(a));
+}
+
+std::optional<Plane> fitPlaneLeastSquares(std::span<const Point3f> points) {
+  if (points.size() < 3) return std::nullopt;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : points) mean += p.cast<double>();
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) {
+    const Eigen::Vector3d q = p.cast<double>() - mean;
+    cov += q * q.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);
+  if (solver.info() != Eigen::Success) return std::nullopt;
+  const Eigen::Vector3d ev = solver.eigenvalues();
+  if (ev(1) <= 1e-12 * std::max(1.0, ev(2))) return std::nullopt;  // collinear
+  const Eigen::Vector3d normal = solver.eigenvectors().col(0);
+  return orientedPlane(normal.cast<float>(), static_cast<float>(-normal.dot(mean)));
+}
+
+RansacResult ransacPlane(std::span<const Point3f> points, const RansacOptions& options) {
+  RansacResult result;
+  const auto n = static_cast<std::uint32_t>(points.size());
+  if (n < 3) return result;
+
+  std::vector<float> band(n);
+  for (std::uint32_t i = 0; i < n; ++i)
+    band[i] = options.threshold + options.threshold_growth * points[i].squaredNorm();
+
+  const float min_cos = std::cos(options.max_tilt_deg * static_cast<float>(M_PI) / 180.0f);
+  Eigen::Vector3f up = Eigen::Vector3f::Zero();
+  if (options.up) up = options.up->normalized();
+
+  detail::Rng rng(options.seed);
+  int required = options.max_iterations;  // N of Eq. (2), updated as u improves
+  int best_count = 0;
+  Plane best;
+  int iteration = 0;
+  for (; iteration < required; ++iteration) {
+    const std::uint32_t i = rng.below(n);
+    const std::uint32_t j = rng.below(n);
+    const std::uint32_t k = rng.below(n);
+    if (i == j || j == k || i == k) continue;
+    const auto plane = planeThroughPoints(points[i], points[j], points[k]);
+    if (!plane) continue;
+    if (options.up && plane->normal.dot(up) < min_cos) continue;
+    int count = 0;
+    for (std::uint32_t q = 0; q < n; ++q)
+      count += std::abs(plane->signedDistance(points[q])) < band[q] ? 1 : 0;
+    if (count > best_count) {
+      best_count = count;
+      best = *plane;
+      required = ransacIterationCount(options.probability, static_cast<double>(count) / n, 3,
+                                      options.max_iterations);
+    }
+  }
+  result.iterations = iteration;
+  if (best_count < 3) return result;
+
+  // Least-squares refit on the inliers (twice: the refit plane gathers a cleaner set).
+  std::vector<Point3f> inliers;
+  for (int pass = 0; pass < 2; ++pass) {
+    inliers.clear();
+    for (std::uint32_t q = 0; q < n; ++q)
+      if (std::abs(best.signedDistance(points[q])) < band[q]) inliers.push_back(points[q]);
+    const auto refit = fitPlaneLeastSquares(inliers);
+    if (!refit || (options.up && refit->normal.dot(up) < min_cos)) break;
+    best = *refit;
+  }
+  result.found = true;
+  result.plane = best;
+  result.inliers = 0;
+  for (std::uint32_t q = 0; q < n; ++q)
+    result.inliers += std::abs(best.signedDistance(points[q])) < band[q] ? 1 : 0;
+  return result;
+}
+
+namespace {
+
+/// A seeded systematic subsample of the finite points, about `target` of them.
+std::vector<Point3f> subsampleFinite(std::span<const Point3f> points, int target,
+                                     std::uint64_t seed, int& valid_count) {
+  const std::size_t n = points.size();
+  const std::size_t step = std::max<std::size_t>(1, n / std::max(1, target));
+  detail::Rng rng(seed ^ 0x5bd1e995u);
+  const std::size_t phase = step > 1 ? rng.below(static_cast<std::uint32_t>(step)) : 0;
+  std::vector<Point3f> sample;
+  sample.reserve(n / step + 1);
+  valid_count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!isFinite(points[i])) continue;
+    ++valid_count;
+    if (i % step == phase) sample.push_back(points[i]);
+  }
+  return sample;
+}
+
+/// Points whose surrounding voxel is a planar patch facing `up` within the tilt bound: the
+/// floor is among them, walls and the sides of objects are not. This raises the inlier share
+/// u of Eq. (2) from a few percent (office scenes) to tens of percent, so N stays small.
+std::vector<Point3f> upFacingPoints(const std::vector<Point3f>& sample, float voxel,
+                                    const Eigen::Vector3f& up, float min_cos) {
+  struct Entry {
+    std::uint64_t key;
+    std::uint32_t index;
+  };
+  std::vector<Entry> entries;
+  entries.reserve(sample.size());
+  const float inv = 1.0f / voxel;
+  for (std::uint32_t i = 0; i < sample.size(); ++i) {
+    const Eigen::Vector3f v = sample[i] * inv;
+    const auto cell = [](float x) {
+      return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x)) + (1 << 20)) &
+             0x1FFFFF;
+    };
+    entries.push_back({(cell(v.x()) << 42) | (cell(v.y()) << 21) | cell(v.z()), i});
+  }
+  std::sort(entries.begin(), entries.end(),
+            [](const Entry& a, const Entry& b) { return a.key < b.key; });
+
+  std::vector<Point3f> selected;
+  for (std::size_t begin = 0; begin < entries.size();) {
+    std::size_t end = begin;
+    while (end < entries.size() && entries[end].key == entries[begin].key) ++end;
+    if (end - begin >= 6) {
+      Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+      for (std::size_t e = begin; e < end; ++e) mean += sample[entries[e].index];
+      mean /= static_cast<float>(end - begin);
+      Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+      for (std::size_t e = begin; e < end; ++e) {
+        const Eigen::Vector3f q = sample[entries[e].index] - mean;
+        cov += q * q.transpose();
+      }
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> solver(cov);
+      const Eigen::Vector3f ev = solver.eigenvalues();
+      // A surface patch: spread in two directions, thin in the third.
+      const bool surface = ev(1) > 0.05f * ev(2) && ev(0) < 0.1f * ev(1);
+      if (surface && std::abs(solver.eigenvectors().col(0).dot(up)) >= min_cos)
+        for (std::size_t e = begin; e < end; ++e) selected.push_back(sample[entries[e].index]);
+    }
+    begin = end;
+  }
+  return selected;
+}
+
+std::vector<Point3f> seededSubset(const std::vector<Point3f>& points, int target,
+                                  std::uint64_t seed) {
+  if (static_cast<int>(points.size()) <= target) return points;
+  detail::Rng rng(seed);
+  std::vector<Point3f> subset(points);
+  // Partial Fisher-Yates: the first `target` entries become a uniform random subset.
+  for (int i = 0; i < target; ++i) {
+    const auto j = i + rng.below(static_cast<std::uint32_t>(subset.size() - i));
+    std::swap(subset[i], subset[j]);
+  }
+  subset.resize(target);
+  return subset;
+}
+
+}  // namespace
+
+GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& config) {
+  GroundResult result;
+  const std::vector<Point3f> sample =
+      subsampleFinite(cloud.points, config.refit_size, config.seed, result.valid_points);
+  result.sampled_points = static_cast<int>(sample.size());
+  if (result.valid_points == 0) {
+    result.reason = "the cloud has no finite points";
+    return result;
+  }
+  if (sample.size() < 3) {
+    result.reason = "too few finite points for a plane";
+    return result;
+  }
+  const Eigen::Vector3f up = Eigen::Vector3f(config.up[0], config.up[1], config.up[2]).normalized();
+  const float min_cos = std::cos(config.max_tilt_deg * static_cast<float>(M_PI) / 180.0f);
+
+  std::vector<Point3f> pool = upFacingPoints(sample, config.normal_voxel_size, up, min_cos);
+  // Sparse scans (a far LiDAR ring) may leave no patch dense enough; fall back to all points.
+  if (pool.size() < 50) pool = sample;
+
+  // Support needed, in sample points: the share of valid points, and the absolute count scaled
+  // by the sampling ratio.
+  const double scale = static_cast<double>(sample.size()) / result.valid_points;
+  const int min_support = std::max(
+      3, static_cast<int>(std::ceil(std::max(config.min_ground_fraction * static_cast<double>(sample.size()),
+                                             config.min_ground_points * scale))));
+
+  struct Candidate {
+    Plane plane;
+    int support;
+    int below;  // sample points under it by more than three ground bands
+  };
+  std::vector<Candidate> candidates;
+  for (int k = 0; k < config.max_planes && pool.size() >= 3; ++k) {
+    RansacOptions options;
+    options.threshold = config.distance_threshold;
+    options.threshold_growth = config.noise_growth;
+    options.probability = config.probability;
+    options.max_iterations = config.max_iterations;
+    options.up = up;
+    options.max_tilt_deg = config.max_tilt_deg;
+    options.seed = config.seed + 7919u * static_cast<std::uint64_t>(k + 1);
+    const auto hypothesis =
+        ransacPlane(seededSubset(pool, config.sample_size, options.seed), options);
+    result.iterations += hypothesis.iterations;
+    if (!hypothesis.found) break;
+
+    // Refit on the whole sample, so the plane uses every floor point and not only the pool.
+    Plane plane = hypothesis.plane;
+    std::vector<Point3f> inliers;
+    for (int pass = 0; pass < 2; ++pass) {
+      inliers.clear();
+      for (const auto& p : sample)
+        if (std::abs(plane.signedDistance(p)) < groundBand(config, p)) inliers.push_back(p);
+      const auto refit = fitPlaneLeastSquares(inliers);
+      if (refit && refit->normal.dot(up) >= min_cos) plane = *refit;
+    }
+    if (static_cast<int>(inliers.size()) < min_support) break;
+    // The floor has nothing under it: count sample points clearly below this plane.
+    int below = 0;
+    for (const auto& p : sample) below += plane.signedDistance(p) < -3.0f * groundBand(config, p);
+    candidates.push_back({plane, static_cast<int>(inliers.size()), below});
+
+    // Search the next plane among the points this one does not explain.
+    std::erase_if(pool, [&](const Point3f& p) {
+      return std::abs(plane.signedDistance(p)) < 2.0f * groundBand(config, p);
+    });
+  }
+  result.candidates = static_cast<int>(candidates.size());
+  if (candidates.empty()) {
+    result.reason = "no plane within the tilt bound has enough support";
+    return result;
+  }
+  // Among the planes with (almost) nothing below them, the best supported is the floor: a
+  // table top or a box lid has the floor under it, and a plane through a body has the floor
+  // around and under it. The tolerance absorbs noise and the odd point under a glossy floor.
+  const int least_below = std::min_element(candidates.begin(), candidates.end(),
+                                           [](const Candidate& a, const Candidate& b) {
+                                             return a.below < b.below;
+                                           })->below;
+  const int tolerance = least_below + std::max(3, static_cast<int>(0.005 * sample.size()));
+  const auto floor = std::max_element(
+      candidates.begin(), candidates.end(), [&](const Candidate& a, const Candidate& b) {
+        const bool a_ok = a.below <= tolerance, b_ok = b.below <= tolerance;
+        if (a_ok != b_ok) return b_ok;
+        return a.support < b.support;
+      });
+  result.found = true;
+  result.plane = floor->plane;
+  result.sampled_inliers = floor->support;
+  return result;
+}
+
+}  // namespace gppc
