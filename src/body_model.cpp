@@ -96,7 +96,7 @@ PosedBody poseBody(const BodyShape& shape, const BodyPose& pose) {
       ankle.z() = knee.z() - drop;
     } else {
       knee = hip + L_thigh * thigh_dir;
-      knee.z() = side ? hip.z() : r_shin + 0.4f * (r_thigh - r_shin);
+      knee.z() = side ? hip.z() : r_thigh;  // the thigh rests on the floor
       ankle = knee + L_shin * limbDirection(pose.hip[i] - pose.knee[i], s);
       ankle.z() = side ? hip.z() * 0.8f + 0.2f * r_shin : r_shin;
     }

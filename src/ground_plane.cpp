@@ -104,6 +104,8 @@ RansacResult ransacPlane(std::span<const Point3f> points, const RansacOptions& o
     }
   }
   result.iterations = iteration;
+  result.required_iterations = required;
+  result.hypothesis_inliers = best_count;
   if (best_count < 3) return result;
 
   // Least-squares refit on the inliers (twice: the refit plane gathers a cleaner set).
@@ -192,6 +194,22 @@ std::vector<Point3f> upFacingPoints(const std::vector<Point3f>& sample, float vo
   return selected;
 }
 
+/// True when the points' second principal spread (standard deviation) is at least `min_sd`.
+bool spreadsInTwoDirections(const std::vector<Point3f>& points, float min_sd) {
+  if (points.size() < 3) return false;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : points) mean += p.cast<double>();
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) {
+    const Eigen::Vector3d q = p.cast<double>() - mean;
+    cov += q * q.transpose();
+  }
+  cov /= static_cast<double>(points.size());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(0.0, solver.eigenvalues()(1))) >= min_sd;
+}
+
 std::vector<Point3f> seededSubset(const std::vector<Point3f>& points, int target,
                                   std::uint64_t seed) {
   if (static_cast<int>(points.size()) <= target) return points;
@@ -266,15 +284,18 @@ GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& con
       if (refit && refit->normal.dot(up) >= min_cos) plane = *refit;
     }
     if (static_cast<int>(inliers.size()) < min_support) break;
+    // A floor is a surface: its inliers spread in two directions. A plane that only slices
+    // through a wall (or another steep surface) at an admissible angle gathers a strip.
+    const bool strip = !spreadsInTwoDirections(inliers, 0.1f);
+    std::erase_if(pool, [&](const Point3f& p) {
+      return std::abs(plane.signedDistance(p)) < 2.0f * groundBand(config, p);
+    });
+    if (strip) continue;
     // The floor has nothing under it: count sample points clearly below this plane.
     int below = 0;
     for (const auto& p : sample) below += plane.signedDistance(p) < -3.0f * groundBand(config, p);
     candidates.push_back({plane, static_cast<int>(inliers.size()), below});
-
-    // Search the next plane among the points this one does not explain.
-    std::erase_if(pool, [&](const Point3f& p) {
-      return std::abs(plane.signedDistance(p)) < 2.0f * groundBand(config, p);
-    });
+    // The next search runs on the points this plane does not explain (removed above).
   }
   result.candidates = static_cast<int>(candidates.size());
   if (candidates.empty()) {

@@ -41,7 +41,10 @@ struct RansacResult {
   bool found = false;
   Plane plane;          ///< best hypothesis refined by least squares on its inliers
   int inliers = 0;      ///< inliers of the best hypothesis among the input points
-  int iterations = 0;   ///< samples drawn; equals the final N of Eq. (2) unless capped
+  int iterations = 0;   ///< samples drawn: at least required_iterations, more when the best
+                        ///< hypothesis turned up after that many
+  int required_iterations = 0;  ///< final N of Eq. (2) for the best hypothesis' inlier share
+  int hypothesis_inliers = 0;   ///< inliers of the best hypothesis before the refit
 };
 
 /// Alg. 2 with the adaptive N of Eq. (2): draw 3 points, count points within t(r), keep the

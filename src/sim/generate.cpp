@@ -133,7 +133,7 @@ bool pointInView(detail::Rng& rng, const CameraModel& cam, const Mount& mount, f
                  Eigen::Vector2f& out) {
   for (int tries = 0; tries < 50; ++tries) {
     const float u = static_cast<float>(rng.uniform(margin, 1.0 - margin)) * cam.width;
-    const float v = static_cast<float>(rng.uniform(0.25, 0.95)) * cam.height;
+    const float v = static_cast<float>(rng.uniform(0.25 + 0.5 * margin, 0.95 - 0.3 * margin)) * cam.height;
     if (!floorAtPixel(cam, mount, u, v, out)) continue;
     const float range = (Eigen::Vector3f(out.x(), out.y(), 0) - Eigen::Vector3f(mount.x, mount.y, mount.height)).norm();
     if (range > 1.0f && range < 3.2f) return true;
@@ -242,14 +242,16 @@ Sample generateScene(const std::string& protocol, int index, std::uint64_t seed)
     return finish(protocol, index, scene, mount, true, cam, {}, seed);
   }
   if (protocol == "random" || protocol == "negatives") {
-    mount.height = static_cast<float>(rng.uniform(0.5, 1.3));
-    mount.pitch_deg = static_cast<float>(rng.uniform(20.0, 60.0));
+    // Mounts that see at least a body length of floor (a low camera pitched steeply sees
+    // under a metre of it, and nobody fits in view).
+    mount.height = static_cast<float>(rng.uniform(0.6, 1.5));
+    mount.pitch_deg = static_cast<float>(rng.uniform(15.0, 50.0));
     mount.roll_deg = static_cast<float>(rng.uniform(-4.0, 4.0));
     Eigen::Vector2f where;
     if (protocol == "random") {
       const int people = rng.chance(0.2) ? 2 : 1;
       for (int k = 0; k < 50 && static_cast<int>(scene.people.size()) < people; ++k) {
-        if (!pointInView(rng, cam, mount, 0.1f, where)) continue;
+        if (!pointInView(rng, cam, mount, 0.3f, where)) continue;
         if (!scene.people.empty() && clearance(scene, where) < 0.45f) continue;
         scene.people.push_back(randomPerson(rng, where));
       }

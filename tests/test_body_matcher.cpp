@@ -1,0 +1,138 @@
+// Matching finds a synthetic body footprint at a known position and heading, all round the
+// circle, with the head end right; and stays quiet on shapes that are not bodies.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "gppc/body_matcher.hpp"
+
+using namespace gppc;
+
+namespace {
+
+/// A grid of seen-free floor with a body's footprint (and heights) stamped in, its centroid at
+/// plane point `centre` and its feet->head axis at `heading`.
+GridMap gridWithBody(const BodyShape& shape, const BodyPose& pose, Eigen::Vector2f centre,
+                     float heading, BodyTemplate* out = nullptr) {
+  const float cell = 0.02f;
+  const PosedBody body = poseBody(shape, pose);
+  const BodyTemplate t = makeTemplate(body, cell, pose.name);
+  if (out) *out = t;
+  GridMap g;
+  g.cell_size = cell;
+  g.cols = g.rows = 200;  // 4 m x 4 m
+  g.origin_u = g.origin_v = 0.0f;
+  g.occupied.assign(200 * 200, 0);
+  g.free.assign(200 * 200, 1);
+  g.max_height.assign(200 * 200, 0.0f);
+  // Rotate so that the template's feet->head axis points along `heading`.
+  const Eigen::Vector2f axis = t.head - t.feet;
+  const float rot = heading - std::atan2(axis.y(), axis.x());
+  const Eigen::Matrix2f R = Eigen::Rotation2Df(-rot).toRotationMatrix();
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      const Eigen::Vector2f q = R * (g.cellCenter(c, r) - centre) / cell;
+      const int tc = static_cast<int>(std::lround(q.x())) + t.cols / 2;
+      const int tr = static_cast<int>(std::lround(q.y())) + t.rows / 2;
+      if (tc < 0 || tr < 0 || tc >= t.cols || tr >= t.rows) continue;
+      const float h = t.height[static_cast<std::size_t>(tr) * t.cols + tc];
+      if (h > 0) g.occupied[g.index(c, r)] = 1, g.free[g.index(c, r)] = 0, g.max_height[g.index(c, r)] = h;
+    }
+  return g;
+}
+
+float angleDiffDeg(float a, float b) {
+  float d = std::fmod(std::abs(a - b), 2.0f * float(M_PI));
+  if (d > float(M_PI)) d = 2.0f * float(M_PI) - d;
+  return d * 180.0f / float(M_PI);
+}
+
+class MatcherHeadings : public ::testing::TestWithParam<int> {};
+
+}  // namespace
+
+TEST_P(MatcherHeadings, FindsBodyAtKnownPoseWithHeadRight) {
+  static const BodyMatcher matcher(makeDefaultTemplateBank(0.02f), MatchConfig{});
+  const float heading = static_cast<float>(GetParam()) * float(M_PI) / 180.0f;
+  const Eigen::Vector2f centre(2.03f, 1.97f);
+  // Statures between the bank's (1.62, 1.85 m) are covered by FindsEveryStandardPose.
+  const float stature = GetParam() % 2 ? 1.62f : 1.85f;
+  const GridMap g = gridWithBody({stature, 1.0f}, standardPoses()[0], centre, heading);
+  const auto found = matcher.match(g);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_LT((found[0].center - centre).norm(), 2 * 0.02f);
+  EXPECT_LT(angleDiffDeg(found[0].heading, heading), 5.0f);
+  // Head end right: the head point lies on the heading side of the centre.
+  EXPECT_GT((found[0].head - found[0].center).dot(Eigen::Vector2f(std::cos(heading), std::sin(heading))), 0.5f);
+  EXPECT_GT(found[0].score, 0.75f);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllRound, MatcherHeadings, ::testing::Range(0, 360, 17));
+
+TEST(BodyMatcher, FindsEveryStandardPose) {
+  const BodyMatcher matcher(makeDefaultTemplateBank(0.02f), MatchConfig{});
+  for (const BodyPose& pose : standardPoses()) {
+    const GridMap g = gridWithBody({1.7f, 1.05f}, pose, {2.0f, 2.0f}, 0.7f);
+    const auto found = matcher.match(g);
+    ASSERT_EQ(found.size(), 1u) << pose.name;
+    EXPECT_LT((found[0].center - Eigen::Vector2f(2.0f, 2.0f)).norm(), 0.1f) << pose.name;
+  }
+}
+
+TEST(BodyMatcher, QuietOnAFlatBoxAndALine) {
+  const BodyMatcher matcher(makeDefaultTemplateBank(0.02f), MatchConfig{});
+  GridMap g = gridWithBody({1.75f, 1.0f}, standardPoses()[0], {-10.0f, -10.0f}, 0.0f);  // off-grid
+  ASSERT_EQ(g.occupiedCount(), 0);
+  // A 1.8 x 0.5 m box 0.3 m high, and a 3 m wall base line 4 cm thick.
+  for (int r = 20; r < 45; ++r)
+    for (int c = 20; c < 110; ++c) g.occupied[g.index(c, r)] = 1, g.free[g.index(c, r)] = 0, g.max_height[g.index(c, r)] = 0.3f;
+  for (int r = 150; r < 152; ++r)
+    for (int c = 20; c < 170; ++c) g.occupied[g.index(c, r)] = 1, g.free[g.index(c, r)] = 0, g.max_height[g.index(c, r)] = 0.5f;
+  EXPECT_TRUE(matcher.match(g).empty());
+}
+
+TEST(BodyMatcher, TwoPeopleTwoDetections) {
+  const BodyMatcher matcher(makeDefaultTemplateBank(0.02f), MatchConfig{});
+  GridMap a = gridWithBody({1.75f, 1.0f}, standardPoses()[0], {1.0f, 1.0f}, 0.3f);
+  const GridMap b = gridWithBody({1.6f, 1.0f}, standardPoses()[2], {2.8f, 2.9f}, 2.0f);
+  for (std::size_t i = 0; i < a.occupied.size(); ++i)
+    if (b.occupied[i]) a.occupied[i] = 1, a.free[i] = 0, a.max_height[i] = b.max_height[i];
+  EXPECT_EQ(matcher.match(a).size(), 2u);
+}
+
+TEST(BodyMatcher, ThreadsGiveIdenticalResults) {
+  MatchConfig one, two;
+  two.threads = 2;
+  const auto bank = makeDefaultTemplateBank(0.02f);
+  GridMap a = gridWithBody({1.75f, 1.0f}, standardPoses()[4], {1.0f, 1.0f}, 1.3f);
+  const GridMap b = gridWithBody({1.8f, 1.1f}, standardPoses()[9], {2.8f, 2.9f}, 4.0f);
+  for (std::size_t i = 0; i < a.occupied.size(); ++i)
+    if (b.occupied[i]) a.occupied[i] = 1, a.free[i] = 0, a.max_height[i] = b.max_height[i];
+  const auto r1 = BodyMatcher(bank, one).match(a), r2 = BodyMatcher(bank, two).match(a);
+  ASSERT_EQ(r1.size(), r2.size());
+  for (std::size_t i = 0; i < r1.size(); ++i) {
+    EXPECT_EQ(r1[i].score, r2[i].score);
+    EXPECT_EQ(r1[i].center, r2[i].center);
+  }
+}
+
+TEST(TemplateBank, SaveLoadRoundTrip) {
+  const TemplateBank bank = makeDefaultTemplateBank(0.02f);
+  const std::string path = ::testing::TempDir() + "/bank.txt";
+  saveTemplateBank(bank, path);
+  const TemplateBank back = loadTemplateBank(path);
+  ASSERT_EQ(back.templates.size(), bank.templates.size());
+  for (std::size_t i = 0; i < bank.templates.size(); ++i) {
+    EXPECT_EQ(back.templates[i].name, bank.templates[i].name);
+    EXPECT_EQ(back.templates[i].area(), bank.templates[i].area());
+  }
+}
+
+TEST(TemplateBank, CommittedBankMatchesTheGenerator) {
+  // data/templates.txt is written by `gppc templates --out data/templates.txt`.
+  const TemplateBank committed = loadTemplateBank(std::string(GPPC_SOURCE_DIR) + "/data/templates.txt");
+  const TemplateBank fresh = makeDefaultTemplateBank(committed.cell_size);
+  ASSERT_EQ(committed.templates.size(), fresh.templates.size());
+  for (std::size_t i = 0; i < fresh.templates.size(); ++i)
+    EXPECT_NEAR(committed.templates[i].area(), fresh.templates[i].area(), 2) << fresh.templates[i].name;
+}

@@ -1,0 +1,82 @@
+// The CLI contract: JSON lines, exit codes, errors on stderr that name the file.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int status;
+  std::string out, err;
+};
+
+CliRun run(const std::string& args) {
+  const std::string err_file = ::testing::TempDir() + "/cli_err.txt";
+  const std::string cmd = std::string(GPPC_EXE) + " " + args + " 2>" + err_file;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
+  const int status = pclose(pipe);
+  std::ifstream e(err_file);
+  std::stringstream ss;
+  ss << e.rdbuf();
+  return {WEXITSTATUS(status), out, ss.str()};
+}
+
+}  // namespace
+
+TEST(Cli, VersionAndHelp) {
+  EXPECT_EQ(run("--version").status, 0);
+  const CliRun h = run("--help");
+  EXPECT_EQ(h.status, 0);
+  EXPECT_NE(h.out.find("detect"), std::string::npos);
+  EXPECT_EQ(run("detect").status, 2);          // INPUT is required
+  EXPECT_EQ(run("frobnicate").status, 2);
+}
+
+TEST(Cli, SimThenDetectPrintsTheContract) {
+  const std::string dir = ::testing::TempDir() + "/cli_sim";
+  ASSERT_EQ(run("sim --protocol paper16 --count 2 --seed 3 --out " + dir).status, 0);
+  const std::string missing = dir + "/missing.pcd";
+  const CliRun r = run("detect --png " + dir + "/png " + dir + "/paper16_00000.pcd " + missing + " " +
+                    dir + "/paper16_00001.pcd");
+  EXPECT_EQ(r.status, 1);  // one bad input
+  EXPECT_NE(r.err.find(missing), std::string::npos);
+  EXPECT_NE(r.err.find("no such file"), std::string::npos);
+  std::istringstream lines(r.out);
+  std::string line;
+  int n = 0;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_TRUE(j["ground"]["found"].get<bool>());
+    EXPECT_NEAR(j["ground"]["offset"].get<double>(), 1.0, 0.03);
+    ASSERT_EQ(j["detections"].size(), 1u);
+    for (const char* key : {"score", "center", "head", "feet", "length", "width"})
+      EXPECT_TRUE(j["detections"][0].contains(key)) << key;
+    for (const char* key : {"ground", "project", "grid", "match", "total"})
+      EXPECT_TRUE(j["timing_ms"].contains(key)) << key;
+    ++n;
+  }
+  EXPECT_EQ(n, 2);
+  EXPECT_TRUE(fs::exists(dir + "/png/paper16_00000.png"));
+
+  const CliRun e = run("eval --gt " + dir);
+  EXPECT_EQ(e.status, 0);
+  EXPECT_NE(e.out.find("overall"), std::string::npos);
+}
+
+TEST(Cli, BadConfigIsAnError) {
+  const std::string cfg = ::testing::TempDir() + "/bad.yaml";
+  std::ofstream(cfg) << "grid:\n  cell_sise: 0.02\n";
+  const CliRun r = run("detect --config " + cfg + " x.pcd");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("unknown key"), std::string::npos);
+}

@@ -1,0 +1,131 @@
+// RANSAC ground plane against known planes: the paper's Eq. (2), recovery with outliers, the
+// tilt bound and the floor-below-table rule, determinism, and clouds with no floor.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "gppc/ground_plane.hpp"
+
+using namespace gppc;
+
+namespace {
+
+float angleDeg(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0f, 1.0f)) * 180.0f / float(M_PI);
+}
+
+/// Points on the plane n.p + d = 0 with Gaussian noise, plus uniform outliers in a box.
+std::vector<Point3f> noisyPlane(const Plane& plane, int inliers, int outliers, float sigma,
+                                unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+  std::normal_distribution<float> noise(0.0f, sigma);
+  const Eigen::Vector3f n = plane.normal;
+  const Eigen::Vector3f a = n.unitOrthogonal(), b = n.cross(a);
+  const Eigen::Vector3f origin = -plane.offset * n;
+  std::vector<Point3f> pts;
+  for (int i = 0; i < inliers; ++i) pts.push_back(origin + u(rng) * a + u(rng) * b + noise(rng) * n);
+  for (int i = 0; i < outliers; ++i) pts.push_back(Point3f(u(rng), u(rng), u(rng) + 1.0f));
+  return pts;
+}
+
+}  // namespace
+
+TEST(RansacIterationCount, FollowsEquationTwo) {
+  // N = log(1 - p) / log(1 - u^3), rounded up.
+  EXPECT_EQ(ransacIterationCount(0.99, 0.5, 3, 100000), 35);   // 34.5
+  EXPECT_EQ(ransacIterationCount(0.99, 0.4, 3, 100000), 70);   // 69.6
+  EXPECT_EQ(ransacIterationCount(0.99, 0.1, 3, 100000), 4603); // 4602.9
+  EXPECT_EQ(ransacIterationCount(0.99, 0.1, 3, 1000), 1000);   // capped
+  EXPECT_EQ(ransacIterationCount(0.99, 0.0, 3, 500), 500);
+  EXPECT_EQ(ransacIterationCount(0.99, 1.0, 3, 500), 1);
+}
+
+TEST(PlaneThroughPoints, OrientsNormalTowardTheOrigin) {
+  const auto p = planeThroughPoints({0, 1, 0}, {1, 1, 0}, {0, 1, 1});
+  ASSERT_TRUE(p);
+  EXPECT_NEAR(p->normal.y(), -1.0f, 1e-6f);  // the origin is at y = 0, above y = 1
+  EXPECT_NEAR(p->offset, 1.0f, 1e-6f);
+  EXPECT_FALSE(planeThroughPoints({0, 1, 0}, {1, 1, 0}, {2, 1, 0}));  // collinear
+}
+
+TEST(RansacPlane, RecoversKnownPlaneWithSixtyPercentOutliers) {
+  const Plane truth{Eigen::Vector3f(0.05f, -0.99f, 0.1f).normalized(), 1.2f};
+  const auto pts = noisyPlane(truth, 4000, 6000, 0.005f, 3);
+  RansacOptions options;
+  options.threshold = 0.02f;
+  options.seed = 11;
+  const RansacResult r = ransacPlane(pts, options);
+  ASSERT_TRUE(r.found);
+  EXPECT_LT(angleDeg(r.plane.normal, truth.normal), 1.0f);
+  EXPECT_NEAR(r.plane.offset, truth.offset, 0.01f);
+  EXPECT_GE(r.inliers, 3800);
+  // The loop runs the N of Eq. (2) for the best hypothesis' inlier share u (or until just
+  // after that hypothesis was drawn, if later).
+  const double u = static_cast<double>(r.hypothesis_inliers) / pts.size();
+  EXPECT_GT(u, 0.36);
+  EXPECT_EQ(r.required_iterations, ransacIterationCount(0.99, u, 3, options.max_iterations));
+  EXPECT_GE(r.iterations, r.required_iterations);
+  EXPECT_LE(r.iterations, 3 * r.required_iterations);
+}
+
+TEST(RansacPlane, SameSeedSamePlane) {
+  const Plane truth{Eigen::Vector3f(0, -1, 0), 1.0f};
+  const auto pts = noisyPlane(truth, 1000, 1000, 0.01f, 5);
+  RansacOptions options;
+  options.seed = 99;
+  const auto a = ransacPlane(pts, options), b = ransacPlane(pts, options);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.inliers, b.inliers);
+  EXPECT_EQ(a.plane.normal, b.plane.normal);
+}
+
+TEST(RansacPlane, TiltBoundRejectsAWallThatHoldsMorePoints) {
+  // A wall (normal along -z toward the sensor) with twice the points of the floor.
+  auto floor = noisyPlane({Eigen::Vector3f(0, -1, 0), 1.0f}, 1500, 0, 0.005f, 1);
+  const auto wall = noisyPlane({Eigen::Vector3f(0, 0, -1), 3.0f}, 3000, 0, 0.005f, 2);
+  floor.insert(floor.end(), wall.begin(), wall.end());
+  RansacOptions options;
+  options.up = Eigen::Vector3f(0, -1, 0);
+  options.max_tilt_deg = 65.0f;
+  const auto r = ransacPlane(floor, options);
+  ASSERT_TRUE(r.found);
+  EXPECT_LT(angleDeg(r.plane.normal, {0, -1, 0}), 1.0f);
+  EXPECT_NEAR(r.plane.offset, 1.0f, 0.01f);
+}
+
+TEST(EstimateGroundPlane, FloorUnderATableThatHoldsMorePoints) {
+  // Floor 1.2 m below the sensor, a table top 0.75 m above the floor with more points.
+  std::vector<Point3f> cloud = noisyPlane({Eigen::Vector3f(0, -1, 0), 1.2f}, 6000, 0, 0.004f, 1);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(-0.8f, 0.8f);
+  for (int i = 0; i < 12000; ++i) cloud.push_back({u(rng), 0.45f, 2.0f + u(rng)});
+  GroundConfig config;
+  const GroundResult g = estimateGroundPlane({cloud}, config);
+  ASSERT_TRUE(g.found) << g.reason;
+  EXPECT_LT(angleDeg(g.plane.normal, {0, -1, 0}), 1.0f);
+  EXPECT_NEAR(g.plane.offset, 1.2f, 0.01f);
+  EXPECT_GE(g.candidates, 2);
+}
+
+TEST(EstimateGroundPlane, AllNanCloudHasNoGround) {
+  const std::vector<Point3f> cloud(1000, Point3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  const GroundResult g = estimateGroundPlane({cloud}, GroundConfig{});
+  EXPECT_FALSE(g.found);
+  EXPECT_EQ(g.valid_points, 0);
+  EXPECT_FALSE(g.reason.empty());
+}
+
+TEST(EstimateGroundPlane, WallOnlyCloudHasNoGround) {
+  const auto wall = noisyPlane({Eigen::Vector3f(0, 0, -1), 2.5f}, 20000, 0, 0.004f, 8);
+  const GroundResult g = estimateGroundPlane({wall}, GroundConfig{});
+  EXPECT_FALSE(g.found);
+  EXPECT_NE(g.reason.find("tilt"), std::string::npos);
+}
+
+TEST(EstimateGroundPlane, EmptyCloudHasNoGround) {
+  const GroundResult g = estimateGroundPlane({}, GroundConfig{});
+  EXPECT_FALSE(g.found);
+}
