@@ -18,13 +18,19 @@ constexpr float kPi = static_cast<float>(M_PI);
 constexpr float kOccupiedBase = 0.5f;     // an occupied body cell, whatever its height
 constexpr float kHeightWeight = 0.5f;     // ... plus this much when its height agrees
 constexpr float kHeightTolerance = 0.12f; // height disagreement that earns nothing [m]
-constexpr float kFreePenalty = 1.0f;      // a body cell seen as bare floor
-constexpr float kUnknownPenalty = 0.15f;  // a body cell that nothing was seen in
+constexpr float kFreePenalty = 1.0f;      // a body cell seen as bare floor, far from anything
+constexpr float kNearFreePenalty = 0.2f;  // ... or within kNear of an occupied cell: misaligned limbs
+constexpr float kNear = 0.04f;            // [m]
+constexpr float kGroupGap = 0.4f;         // pieces up to twice this apart are also searched as one body [m]
+constexpr float kGroupExtent = 2.3f;      // ... when together they are no longer than this [m]
+constexpr float kSplitArea = 0.45f;       // regions larger than this [m^2] are also searched by halves
+constexpr int kClose = 2;                 // closing radius [cells]: rows of a far, grazing body are 2-3 cm apart
+constexpr float kMinKnown = 0.3f;         // known share of a template below which no more credit
 constexpr float kRingPenalty = 0.5f;      // an occupied cell just outside the body
 constexpr float kRingWidth = 0.08f;       // [m]
 constexpr float kCoarseFloor = 0.7f;      // coarse placements below this share of the threshold are dropped
 
-enum : std::uint8_t { kUnknown = 0, kOccupied = 1, kFree = 2 };
+enum : std::uint8_t { kUnknown = 0, kOccupied = 1, kFree = 2, kNearFree = 3 };
 
 struct BodyCell {
   std::int16_t dc, dr;
@@ -82,10 +88,27 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
 }
 
 /// Score of a placement; returns a negative value as soon as the score is sure to stay
-/// below `prune_below` (exact pruning: every remaining body cell could add at most 1).
+/// below `prune_below`.
+///
+/// Body cells seen occupied earn up to 1 (kOccupiedBase, plus kHeightWeight where the height
+/// agrees with the template's), seen free cost kFreePenalty (kNearFreePenalty next to an
+/// occupied cell: a limb a little off the template), occupied ring cells cost kRingPenalty.
+/// Unknown cells (hidden, out of view, dark clothing) are no evidence either way: the sum S over
+/// the K known body cells of |B| is normalised by sqrt(|B| * max(K, kMinKnown |B|)), so a body
+/// seen in full scores S/|B| and one seen by half is not capped at half the score.
+///
+/// That is multiplied by a height-profile factor, 0.5 + 0.5 * max(0, r) with r the correlation
+/// of observed and expected heights over the occupied body cells: a body rises at the head,
+/// chest and hips and is low at the shins; a box, a bench or a rolled carpet is flat.
+///
+/// Pruning is exact: with `rem` body cells left, S + rem over sqrt(|B| max(K + rem, ...)) bounds
+/// the final score (it grows with every further occupied cell), and the factor is at most 1.
 float placementScore(const LevelMap& m, const Rotated& t, int col, int row, float prune_below) {
   const float n = static_cast<float>(t.body.size());
+  const float min_known = kMinKnown * n;
   float sum = 0.0f;
+  double sh = 0, sH = 0, shh = 0, sHH = 0, shH = 0;
+  int occupied = 0, known = 0;
   std::size_t k = 0;
   for (const BodyCell& b : t.body) {
     const int x = col + b.dc, y = row + b.dr;
@@ -96,14 +119,22 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
       st = m.state[i];
       h = m.height[i];
     }
-    if (st == kOccupied)
+    if (st == kOccupied) {
       sum += kOccupiedBase +
              kHeightWeight * std::max(0.0f, 1.0f - std::abs(h - b.h) / kHeightTolerance);
-    else if (st == kFree)
+      ++occupied;
+      sh += b.h, sH += h, shh += double(b.h) * b.h, sHH += double(h) * h, shH += double(b.h) * h;
+    } else if (st == kFree) {
       sum -= kFreePenalty;
-    else
-      sum -= kUnknownPenalty;
-    if ((++k & 63) == 0 && (sum + (n - static_cast<float>(k))) < prune_below * n) return -1.0f;
+    } else if (st == kNearFree) {
+      sum -= kNearFreePenalty;
+    }
+    known += st != kUnknown;
+    if ((++k & 63) == 0) {
+      const float rem = n - static_cast<float>(k);
+      const float bound = (sum + rem) / std::sqrt(n * std::max(static_cast<float>(known) + rem, min_known));
+      if (bound < prune_below) return -1.0f;
+    }
   }
   for (const RingCell& r : t.ring) {
     const int x = col + r.dc, y = row + r.dr;
@@ -111,26 +142,32 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
         m.state[static_cast<std::size_t>(y) * m.cols + x] == kOccupied)
       sum -= kRingPenalty;
   }
-  return std::max(0.0f, sum / n);
+  if (sum <= 0.0f || occupied < 3) return 0.0f;
+  const double cov = shH / occupied - (sh / occupied) * (sH / occupied);
+  const double var_h = shh / occupied - (sh / occupied) * (sh / occupied);
+  const double var_H = sHH / occupied - (sH / occupied) * (sH / occupied);
+  // Noise-level height variation (a flat top) carries no profile: 1 cm floor on the spread.
+  const double r = cov / std::sqrt(std::max(var_h, 1e-4) * std::max(var_H, 1e-4));
+  const float profile = 0.5f + 0.5f * static_cast<float>(std::clamp(r, 0.0, 1.0));
+  return profile * sum / std::sqrt(n * std::max(static_cast<float>(known), min_known));
 }
 
-/// Box max filter of radius r over a byte image (separable).
+/// Box max filter of radius r over a byte image: separable, with running counts so that the
+/// cost does not depend on r.
 std::vector<std::uint8_t> dilate(const std::vector<std::uint8_t>& in, int cols, int rows, int r) {
   std::vector<std::uint8_t> tmp(in.size()), out(in.size());
-  for (int y = 0; y < rows; ++y)
-    for (int x = 0; x < cols; ++x) {
-      std::uint8_t v = 0;
-      for (int k = std::max(0, x - r); k <= std::min(cols - 1, x + r) && !v; ++k)
-        v = in[static_cast<std::size_t>(y) * cols + k];
-      tmp[static_cast<std::size_t>(y) * cols + x] = v;
-    }
-  for (int y = 0; y < rows; ++y)
-    for (int x = 0; x < cols; ++x) {
-      std::uint8_t v = 0;
-      for (int k = std::max(0, y - r); k <= std::min(rows - 1, y + r) && !v; ++k)
-        v = tmp[static_cast<std::size_t>(k) * cols + x];
-      out[static_cast<std::size_t>(y) * cols + x] = v;
-    }
+  std::vector<int> prefix(static_cast<std::size_t>(std::max(cols, rows)) + 1);
+  for (int y = 0; y < rows; ++y) {
+    const std::size_t base = static_cast<std::size_t>(y) * cols;
+    for (int x = 0; x < cols; ++x) prefix[x + 1] = prefix[x] + (in[base + x] != 0);
+    for (int x = 0; x < cols; ++x)
+      tmp[base + x] = prefix[std::min(cols, x + r + 1)] - prefix[std::max(0, x - r)] > 0;
+  }
+  for (int x = 0; x < cols; ++x) {
+    for (int y = 0; y < rows; ++y) prefix[y + 1] = prefix[y] + (tmp[static_cast<std::size_t>(y) * cols + x] != 0);
+    for (int y = 0; y < rows; ++y)
+      out[static_cast<std::size_t>(y) * cols + x] = prefix[std::min(rows, y + r + 1)] - prefix[std::max(0, y - r)] > 0;
+  }
   return out;
 }
 
@@ -142,12 +179,21 @@ std::vector<std::uint8_t> erode(const std::vector<std::uint8_t>& in, int cols, i
   return d;
 }
 
-/// Full-resolution level: occupancy closed over one-cell gaps (sparse sensor rows), the
+/// Free cells within r cells of an occupied one become kNearFree.
+void markNearFree(LevelMap& m, int r) {
+  std::vector<std::uint8_t> occ(m.state.size());
+  for (std::size_t i = 0; i < occ.size(); ++i) occ[i] = m.state[i] == kOccupied;
+  const auto near = dilate(occ, m.cols, m.rows, r);
+  for (std::size_t i = 0; i < occ.size(); ++i)
+    if (m.state[i] == kFree && near[i]) m.state[i] = kNearFree;
+}
+
+/// Full-resolution level: occupancy closed over gaps of kClose cells (sparse sensor rows), the
 /// filled cells taking the highest neighbouring height.
 LevelMap fineLevel(const GridMap& g) {
   LevelMap m;
   m.cols = g.cols, m.rows = g.rows;
-  const auto closed = erode(dilate(g.occupied, g.cols, g.rows, 1), g.cols, g.rows, 1);
+  const auto closed = erode(dilate(g.occupied, g.cols, g.rows, kClose), g.cols, g.rows, kClose);
   m.state.assign(closed.size(), kUnknown);
   m.height = g.max_height;
   for (int y = 0; y < g.rows; ++y)
@@ -157,8 +203,8 @@ LevelMap fineLevel(const GridMap& g) {
         m.state[i] = kOccupied;
         if (!g.occupied[i]) {
           float h = 0.0f;
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx)
+          for (int dy = -kClose; dy <= kClose; ++dy)
+            for (int dx = -kClose; dx <= kClose; ++dx)
               if (g.contains(x + dx, y + dy)) h = std::max(h, g.max_height[g.index(x + dx, y + dy)]);
           m.height[i] = h;
         }
@@ -166,6 +212,7 @@ LevelMap fineLevel(const GridMap& g) {
         m.state[i] = kFree;
       }
     }
+  markNearFree(m, std::max(1, static_cast<int>(std::lround(kNear / g.cell_size))));
   return m;
 }
 
@@ -186,13 +233,14 @@ LevelMap coarseLevel(const LevelMap& f) {
           if (fx >= f.cols || fy >= f.rows) continue;
           const std::size_t i = static_cast<std::size_t>(fy) * f.cols + fx;
           occ += f.state[i] == kOccupied;
-          fr += f.state[i] == kFree;
+          fr += f.state[i] == kFree || f.state[i] == kNearFree;
           h = std::max(h, f.height[i]);
         }
       const std::size_t j = static_cast<std::size_t>(y) * m.cols + x;
       m.state[j] = occ ? kOccupied : (fr >= 2 ? kFree : kUnknown);
       m.height[j] = h;
     }
+  markNearFree(m, 1);
   return m;
 }
 
@@ -224,6 +272,28 @@ Shape shapeOf(const std::vector<Eigen::Vector2f>& cells) {
                                  std::max(solver.eigenvalues()(0), 1e-9));
   return {mean.cast<float>(), static_cast<float>(std::atan2(major.y(), major.x())),
           static_cast<float>(ratio)};
+}
+
+/// Two clusters of cells by 2-means along the region's principal axis.
+std::vector<std::vector<Eigen::Vector2f>> splitInTwo(const std::vector<Eigen::Vector2f>& cells) {
+  const Shape s = shapeOf(cells);
+  const Eigen::Vector2f axis(std::cos(s.axis), std::sin(s.axis));
+  float lo = 0.0f, hi = 0.0f;
+  for (const auto& c : cells) lo = std::min(lo, (c - s.mean).dot(axis)), hi = std::max(hi, (c - s.mean).dot(axis));
+  Eigen::Vector2f centre[2] = {s.mean + 0.5f * lo * axis, s.mean + 0.5f * hi * axis};
+  std::vector<std::vector<Eigen::Vector2f>> parts(2);
+  for (int iteration = 0; iteration < 6; ++iteration) {
+    parts[0].clear(), parts[1].clear();
+    for (const auto& c : cells)
+      parts[(c - centre[1]).squaredNorm() < (c - centre[0]).squaredNorm()].push_back(c);
+    for (int k = 0; k < 2; ++k) {
+      if (parts[k].empty()) return {};
+      Eigen::Vector2f mean = Eigen::Vector2f::Zero();
+      for (const auto& c : parts[k]) mean += c;
+      centre[k] = mean / static_cast<float>(parts[k].size());
+    }
+  }
+  return parts;
 }
 
 }  // namespace
@@ -284,20 +354,18 @@ BodyMatcher& BodyMatcher::operator=(BodyMatcher&&) noexcept = default;
 
 const TemplateBank& BodyMatcher::bank() const { return impl_->bank; }
 
-std::vector<Seed> BodyMatcher::Impl::seeds(const GridMap& g) const {
-  const float cell = g.cell_size;
-  const int join = std::max(1, static_cast<int>(std::lround(config.join_radius / cell)));
+/// The occupied cells of each group of occupied cells connected across gaps of up to `join`
+/// cells (8-connected after dilation by `join`).
+std::vector<std::vector<Eigen::Vector2f>> regionsOf(const GridMap& g, int join) {
   const auto joined = dilate(g.occupied, g.cols, g.rows, join);
-  std::vector<int> label(joined.size(), -1);
-  std::vector<Seed> out;
+  std::vector<char> seen(joined.size(), 0);
+  std::vector<std::vector<Eigen::Vector2f>> regions;
   std::vector<std::size_t> stack;
-  const float min_cells = config.min_blob_area / (cell * cell);
   for (std::size_t start = 0; start < joined.size(); ++start) {
-    if (!joined[start] || label[start] >= 0) continue;
-    // Flood fill one region (8-connected) and gather its occupied cells.
+    if (!joined[start] || seen[start]) continue;
     std::vector<Eigen::Vector2f> cells;
     stack.assign(1, start);
-    label[start] = 1;
+    seen[start] = 1;
     while (!stack.empty()) {
       const std::size_t i = stack.back();
       stack.pop_back();
@@ -307,30 +375,54 @@ std::vector<Seed> BodyMatcher::Impl::seeds(const GridMap& g) const {
         for (int dx = -1; dx <= 1; ++dx) {
           if (!g.contains(x + dx, y + dy)) continue;
           const std::size_t j = g.index(x + dx, y + dy);
-          if (joined[j] && label[j] < 0) {
-            label[j] = 1;
+          if (joined[j] && !seen[j]) {
+            seen[j] = 1;
             stack.push_back(j);
           }
         }
     }
+    if (!cells.empty()) regions.push_back(std::move(cells));
+  }
+  return regions;
+}
+
+float extentOf(const std::vector<Eigen::Vector2f>& cells) {
+  Eigen::Vector2f lo(1e9f, 1e9f), hi(-1e9f, -1e9f);
+  for (const auto& c : cells) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+  return (hi - lo).norm();
+}
+
+std::vector<Seed> BodyMatcher::Impl::seeds(const GridMap& g) const {
+  const float cell = g.cell_size;
+  const float min_cells = config.min_blob_area / (cell * cell);
+  std::vector<Seed> out;
+  const auto addSeed = [&](const std::vector<Eigen::Vector2f>& part, float reach = 0.24f) {
+    const Shape s = shapeOf(part);
+    const bool elongated = s.elongation > 1.8f;
+    // Search window around the region's centre: long along an elongated region (a body
+    // partly out of view or hidden is shorter than its template), small otherwise.
+    out.push_back({s.mean, s.axis, elongated, (elongated ? reach : 0.14f) / cell,
+                   (elongated ? 0.08f : 0.14f) / cell});
+  };
+  const int join = std::max(1, static_cast<int>(std::lround(config.join_radius / cell)));
+  std::vector<std::size_t> sizes;
+  for (const auto& cells : regionsOf(g, join)) {
     if (static_cast<float>(cells.size()) < min_cells) continue;
-    Eigen::Vector2f lo(1e9f, 1e9f), hi(-1e9f, -1e9f);
-    for (const auto& c : cells) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
-    const float extent = (hi - lo).norm() * cell;
-    const auto addSeed = [&](const std::vector<Eigen::Vector2f>& part) {
-      const Shape s = shapeOf(part);
-      const bool elongated = s.elongation > 1.8f;
-      // Search window around the region's centre: long along an elongated region (a body
-      // partly out of view or hidden is shorter than its template), small otherwise.
-      out.push_back({s.mean, s.axis, elongated, (elongated ? 0.24f : 0.14f) / cell,
-                     (elongated ? 0.08f : 0.14f) / cell});
-    };
+    sizes.push_back(cells.size());
+    const float extent = extentOf(cells) * cell;
     if (extent <= config.max_blob_extent) {
       addSeed(cells);
+      // Two people lying close together make one region: seed its two halves as well (the
+      // suppression drops what the halves find twice).
+      if (static_cast<float>(cells.size()) * cell * cell > kSplitArea)
+        for (const auto& half : splitInTwo(cells))
+          if (static_cast<float>(half.size()) >= min_cells) addSeed(half);
       continue;
     }
     // A large region (a body against furniture, or furniture alone): seed every 0.5 m tile
     // that holds enough of it, shaped by its cells within 0.9 m.
+    Eigen::Vector2f lo(1e9f, 1e9f), hi(-1e9f, -1e9f);
+    for (const auto& c : cells) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
     const float tile = 0.5f / cell, radius = 0.9f / cell;
     for (float ty = lo.y(); ty <= hi.y(); ty += tile)
       for (float tx = lo.x(); tx <= hi.x(); tx += tile) {
@@ -344,6 +436,15 @@ std::vector<Seed> BodyMatcher::Impl::seeds(const GridMap& g) const {
         }
         if (static_cast<float>(inside) >= 0.25f * min_cells) addSeed(near);
       }
+  }
+  // A body whose clothing returns no depth falls apart into pieces (a torso, two shoes):
+  // regions within kGroupGap of each other are searched together too.
+  const int group = std::max(join + 1, static_cast<int>(std::lround(kGroupGap / cell)));
+  for (const auto& cells : regionsOf(g, group)) {
+    if (static_cast<float>(cells.size()) < min_cells) continue;
+    if (std::find(sizes.begin(), sizes.end(), cells.size()) != sizes.end()) continue;  // one piece
+    // The pieces' centroid is pulled toward the densest piece: search farther along.
+    if (extentOf(cells) * cell <= kGroupExtent) addSeed(cells, 0.44f);
   }
   return out;
 }

@@ -126,6 +126,7 @@ const std::vector<BodyPose>& standardPoses() {
     add({"supine_arms_out", Lying::kSupine, 0, {85, 95}, {10, 0}, {10, 12}, {0, 0}, 0});
     add({"supine_arms_up", Lying::kSupine, 0, {165, 170}, {0, 0}, {3, 3}, {0, 0}, 0});
     add({"supine_spread", Lying::kSupine, 0, {120, 125}, {0, 0}, {25, 25}, {0, 0}, 0});
+    add({"supine_star", Lying::kSupine, 0, {88, 92}, {0, 0}, {22, 22}, {0, 0}, 0});
     add({"supine_knees_up", Lying::kSupine, 0, {15, 15}, {60, 50}, {8, 8}, {0, 0}, 45});
     add({"prone", Lying::kProne, 0, {12, 12}, {0, 0}, {5, 5}, {0, 0}, 0});
     add({"prone_arms_up", Lying::kProne, 0, {150, 150}, {20, 20}, {8, 8}, {0, 0}, 0});

@@ -25,12 +25,16 @@ struct BodyMatch {
 /// Matches a template bank against grid maps. Each template is rotated once, at
 /// construction, in steps of config.angle_step_deg over the full circle (the head end matters).
 ///
-/// Beyond the paper's binary TM_CCOEFF matching: the score of a placement counts the evidence
-/// of three cell states. A template body cell that is occupied earns up to 1 (more when the
-/// observed height agrees with the body's expected height profile: a flat box top does not),
-/// one seen free costs 1, one unknown (hidden or out of view) costs little; occupied cells in a
-/// ring around the body cost too (a body does not continue into furniture). The sum over body
-/// cells, divided by their number and clamped at 0, is the score.
+/// Beyond the paper's binary TM_CCOEFF matching, the score of a placement weighs the evidence of
+/// three cell states. A template body cell seen occupied earns up to 1 (more when its height
+/// agrees with the body's expected height profile), one seen free costs 1 (0.2 within 4 cm of
+/// an occupied cell: a limb a little off the template), one unknown (hidden, out of view, dark
+/// clothing that returns no depth) is no evidence either way; occupied cells in a ring around
+/// the body cost too (a body does not continue into furniture). The evidence is normalised by
+/// the known part of the template (with a square-root coverage factor), and multiplied by a
+/// height-profile factor (0.5 + 0.5 * the correlation of observed and expected heights: a box
+/// top, a bench or a rolled carpet is flat where a body rises and falls). See
+/// placementScore() in body_matcher.cpp.
 ///
 /// Candidate regions are the connected groups of occupied cells (gaps under join_radius
 /// bridged); placements are searched around each on a half-resolution grid, the best refined

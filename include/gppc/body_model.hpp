@@ -48,7 +48,7 @@ struct PosedBody {
 [[nodiscard]] PosedBody poseBody(const BodyShape& shape, const BodyPose& pose);
 
 /// The named lying poses of the template bank and the simulator: supine straight, arms out,
-/// arms above the head, spread, knees up; prone straight and arms up; on the side, knees
+/// arms above the head, spread, star (arms out, legs apart), knees up; prone straight and arms up; on the side, knees
 /// bent, recovery position, curled.
 [[nodiscard]] const std::vector<BodyPose>& standardPoses();
 

@@ -51,7 +51,7 @@ struct GridConfig {
 /// Body detection on the grid map by rotated template matching (paper, Sec. IV-D).
 struct MatchConfig {
   float angle_step_deg = 5.0f;    ///< rotation step of the templates [deg]
-  float score_threshold = 0.5f;   ///< least score of a reported casualty [0..1]
+  float score_threshold = 0.4f;   ///< least score of a reported casualty [0..1]
   float nms_distance = 0.6f;      ///< a weaker detection whose centre is closer is dropped [m]
   float min_blob_area = 0.08f;    ///< least occupied area of a candidate region [m^2]
   float max_blob_extent = 3.2f;   ///< largest diagonal of a candidate region [m]
