@@ -81,6 +81,7 @@ if(GPPC_BUILD_TESTS)
 endif()
 
 if(GPPC_BUILD_BENCH)
+  set(GPPC_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "the shared data folder")
   add_subdirectory(bench)
 endif()
 

@@ -23,11 +23,13 @@ constexpr float kNearFreePenalty = 0.2f;  // ... or within kNear of an occupied 
 constexpr float kNear = 0.04f;            // [m]
 constexpr float kGroupGap = 0.4f;         // pieces up to twice this apart are also searched as one body [m]
 constexpr float kGroupExtent = 2.3f;      // ... when together they are no longer than this [m]
-constexpr float kSplitArea = 0.45f;       // regions larger than this [m^2] are also searched by halves
+constexpr float kSplitArea = 0.6f;        // regions larger than this [m^2] are also searched by halves
 constexpr int kClose = 2;                 // closing radius [cells]: rows of a far, grazing body are 2-3 cm apart
 constexpr float kMinKnown = 0.3f;         // known share of a template below which no more credit
 constexpr float kRingPenalty = 0.5f;      // an occupied cell just outside the body
 constexpr float kRingWidth = 0.08f;       // [m]
+constexpr int kCoarseAngleStride = 2;     // coarse search in 2 rotation steps (10 deg)
+constexpr int kCoarsePositionStride = 2;  // ... and 2 coarse cells (8 cm)
 constexpr float kCoarseFloor = 0.7f;      // coarse placements below this share of the threshold are dropped
 
 enum : std::uint8_t { kUnknown = 0, kOccupied = 1, kFree = 2, kNearFree = 3 };
@@ -44,45 +46,55 @@ struct Rotated {
   std::vector<RingCell> ring;
 };
 
-/// The grid at one resolution, as cell states and heights.
+/// The grid at one resolution, as cell states and heights (kept side by side in `cells` for
+/// the matcher's inner loop: one memory access per template cell).
 struct LevelMap {
   int cols = 0, rows = 0;
   std::vector<std::uint8_t> state;
   std::vector<float> height;
+  struct Packed {
+    float height;
+    std::uint8_t state;
+  };
+  std::vector<Packed> cells;
+  void pack() {
+    cells.resize(state.size());
+    for (std::size_t i = 0; i < state.size(); ++i) cells[i] = {height[i], state[i]};
+  }
 };
 
-/// Template t rotated by theta, sampled on cells of size `cell` (nearest source cell).
+std::vector<std::uint8_t> dilate(const std::vector<std::uint8_t>& in, int cols, int rows, int r);
+
+/// Template t rotated by theta, sampled on cells of size `cell` (nearest source cell). Its
+/// ring: the cells within kRingWidth (a square neighbourhood) of the body that are not body.
 Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float cell) {
   const float reach = 0.5f * std::hypot(t.cols, t.rows) * src_cell + kRingWidth + cell;
   const int R = static_cast<int>(std::ceil(reach / cell));
   const int side = 2 * R + 1;
   std::vector<float> canvas(static_cast<std::size_t>(side) * side, 0.0f);
+  std::vector<std::uint8_t> body(canvas.size(), 0);
   const float c = std::cos(theta), s = std::sin(theta);
   for (int dr = -R; dr <= R; ++dr)
     for (int dc = -R; dc <= R; ++dc) {
       // Body-frame position of the grid offset: R(-theta) * offset.
       const float x = (c * dc + s * dr) * cell, y = (-s * dc + c * dr) * cell;
-      const int sc = static_cast<int>(std::lround(x / src_cell)) + t.cols / 2;
-      const int sr = static_cast<int>(std::lround(y / src_cell)) + t.rows / 2;
+      const int sc = static_cast<int>(std::floor(x / src_cell + 0.5f)) + t.cols / 2;
+      const int sr = static_cast<int>(std::floor(y / src_cell + 0.5f)) + t.rows / 2;
       if (sc < 0 || sr < 0 || sc >= t.cols || sr >= t.rows) continue;
-      canvas[static_cast<std::size_t>(dr + R) * side + (dc + R)] =
-          t.height[static_cast<std::size_t>(sr) * t.cols + sc];
+      const std::size_t i = static_cast<std::size_t>(dr + R) * side + (dc + R);
+      canvas[i] = t.height[static_cast<std::size_t>(sr) * t.cols + sc];
+      body[i] = canvas[i] > 0.0f;
     }
-  Rotated out;
   const int ring = std::max(1, static_cast<int>(std::lround(kRingWidth / cell)));
+  const auto near = dilate(body, side, side, ring);
+  Rotated out;
   for (int dr = -R; dr <= R; ++dr)
     for (int dc = -R; dc <= R; ++dc) {
-      const float h = canvas[static_cast<std::size_t>(dr + R) * side + (dc + R)];
-      if (h > 0.0f) {
-        out.body.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr), h});
-        continue;
-      }
-      bool near = false;
-      for (int y = std::max(-R, dr - ring); y <= std::min(R, dr + ring) && !near; ++y)
-        for (int x = std::max(-R, dc - ring); x <= std::min(R, dc + ring) && !near; ++x)
-          near = canvas[static_cast<std::size_t>(y + R) * side + (x + R)] > 0.0f &&
-                 (x - dc) * (x - dc) + (y - dr) * (y - dr) <= ring * ring;
-      if (near) out.ring.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr)});
+      const std::size_t i = static_cast<std::size_t>(dr + R) * side + (dc + R);
+      if (body[i])
+        out.body.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr), canvas[i]});
+      else if (near[i])
+        out.ring.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr)});
     }
   return out;
 }
@@ -107,7 +119,7 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
   const float n = static_cast<float>(t.body.size());
   const float min_known = kMinKnown * n;
   float sum = 0.0f;
-  double sh = 0, sH = 0, shh = 0, sHH = 0, shH = 0;
+  float sh = 0, sH = 0, shh = 0, sHH = 0, shH = 0;
   int occupied = 0, known = 0;
   std::size_t k = 0;
   for (const BodyCell& b : t.body) {
@@ -115,15 +127,15 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
     std::uint8_t st = kUnknown;
     float h = 0.0f;
     if (x >= 0 && y >= 0 && x < m.cols && y < m.rows) {
-      const std::size_t i = static_cast<std::size_t>(y) * m.cols + x;
-      st = m.state[i];
-      h = m.height[i];
+      const auto& cell = m.cells[static_cast<std::size_t>(y) * m.cols + x];
+      st = cell.state;
+      h = cell.height;
     }
     if (st == kOccupied) {
       sum += kOccupiedBase +
              kHeightWeight * std::max(0.0f, 1.0f - std::abs(h - b.h) / kHeightTolerance);
       ++occupied;
-      sh += b.h, sH += h, shh += double(b.h) * b.h, sHH += double(h) * h, shH += double(b.h) * h;
+      sh += b.h, sH += h, shh += b.h * b.h, sHH += h * h, shH += b.h * h;
     } else if (st == kFree) {
       sum -= kFreePenalty;
     } else if (st == kNearFree) {
@@ -139,13 +151,14 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
   for (const RingCell& r : t.ring) {
     const int x = col + r.dc, y = row + r.dr;
     if (x >= 0 && y >= 0 && x < m.cols && y < m.rows &&
-        m.state[static_cast<std::size_t>(y) * m.cols + x] == kOccupied)
+        m.cells[static_cast<std::size_t>(y) * m.cols + x].state == kOccupied)
       sum -= kRingPenalty;
   }
   if (sum <= 0.0f || occupied < 3) return 0.0f;
-  const double cov = shH / occupied - (sh / occupied) * (sH / occupied);
-  const double var_h = shh / occupied - (sh / occupied) * (sh / occupied);
-  const double var_H = sHH / occupied - (sH / occupied) * (sH / occupied);
+  const double o = occupied;
+  const double cov = shH / o - (sh / o) * (sH / o);
+  const double var_h = shh / o - (sh / o) * (sh / o);
+  const double var_H = sHH / o - (sH / o) * (sH / o);
   // Noise-level height variation (a flat top) carries no profile: 1 cm floor on the spread.
   const double r = cov / std::sqrt(std::max(var_h, 1e-4) * std::max(var_H, 1e-4));
   const float profile = 0.5f + 0.5f * static_cast<float>(std::clamp(r, 0.0, 1.0));
@@ -213,6 +226,7 @@ LevelMap fineLevel(const GridMap& g) {
       }
     }
   markNearFree(m, std::max(1, static_cast<int>(std::lround(kNear / g.cell_size))));
+  m.pack();
   return m;
 }
 
@@ -241,6 +255,7 @@ LevelMap coarseLevel(const LevelMap& f) {
       m.height[j] = h;
     }
   markNearFree(m, 1);
+  m.pack();
   return m;
 }
 
@@ -459,7 +474,7 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   // 1. Coarse search: every template, the rotations that align its principal axis with the
   //    region's (all rotations for a round region), positions around the region's centre.
   std::vector<Hypothesis> best;  // the best few, distinct templates
-  constexpr std::size_t kKeep = 3;
+  constexpr std::size_t kKeep = 4;
   const float ca = std::cos(seed.axis), sa = std::sin(seed.axis);
   const int half_span = static_cast<int>(std::lround(25.0f / (360.0f / angles)));
 
@@ -489,9 +504,10 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
       const float base = seed.axis - template_axis[t];
       const int a0 = static_cast<int>(std::lround(base / (2.0f * kPi) * angles));
       for (int flip = 0; flip < 2; ++flip)
-        for (int d = -half_span; d <= half_span; ++d) angle_set.push_back(wrap(a0 + flip * angles / 2 + d));
+        for (int d = -half_span; d <= half_span; d += kCoarseAngleStride)
+          angle_set.push_back(wrap(a0 + flip * angles / 2 + d));
     } else {
-      for (int a = 0; a < angles; ++a) angle_set.push_back(a);
+      for (int a = 0; a < angles; a += kCoarseAngleStride) angle_set.push_back(a);
     }
     Hypothesis top{-1.0f, t, 0, 0, 0};
     // Coarse placements far below the threshold are not refined: the half-resolution score
@@ -499,8 +515,8 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
     const float coarse_floor = kCoarseFloor * config.score_threshold;
     for (const int a : angle_set) {
       const Rotated& rt = coarse[t][a];
-      for (float s = -seed.along; s <= seed.along; s += 2.0f)
-        for (float q = -seed.across; q <= seed.across; q += 2.0f) {
+      for (float s = -seed.along; s <= seed.along; s += 2.0f * kCoarsePositionStride)
+        for (float q = -seed.across; q <= seed.across; q += 2.0f * kCoarsePositionStride) {
           const Eigen::Vector2f p = seed.center + s * Eigen::Vector2f(ca, sa) + q * Eigen::Vector2f(-sa, ca);
           const int col = static_cast<int>(std::lround(p.x() / 2.0f));
           const int row = static_cast<int>(std::lround(p.y() / 2.0f));
@@ -516,14 +532,16 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
             [](const Hypothesis& x, const Hypothesis& y) { return x.score > y.score; });
   if (best.size() > kKeep) best.resize(kKeep);
 
-  // 2. Refine the best few at full resolution: +-1 rotation step, +-2 cells.
+  // 2. Refine the best few at full resolution, over the coarse search's steps: rotations
+  //    within one coarse angle stride, positions within one coarse position stride.
   Hypothesis winner{-1.0f, 0, 0, 0, 0};
+  const int reach = 2 * kCoarsePositionStride - 1;
   for (const Hypothesis& h : best) {
     if (h.score <= 0.0f) continue;
-    for (int da = -1; da <= 1; ++da) {
+    for (int da = -kCoarseAngleStride; da <= kCoarseAngleStride; ++da) {
       const int a = wrap(h.a + da);
-      for (int dr = -2; dr <= 2; ++dr)
-        for (int dc = -2; dc <= 2; ++dc) {
+      for (int dr = -reach; dr <= reach; ++dr)
+        for (int dc = -reach; dc <= reach; ++dc) {
           const int col = 2 * h.col + dc, row = 2 * h.row + dr;
           const float score = placementScore(fine_map, fine[h.t][a], col, row, winner.score);
           if (score > winner.score) winner = {score, h.t, a, col, row};

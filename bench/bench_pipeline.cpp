@@ -1,0 +1,241 @@
+// Benchmarks: gppc stage by stage and whole, and the same method assembled the usual way from
+// PCL and OpenCV (the reference), on the same clouds, timed the same way (from a cloud in
+// memory to detections; file loading is not timed). Run: bench/run.sh (see README).
+#include <benchmark/benchmark.h>
+#include <pcl/filters/extract_indices.h>
+#include <pcl/filters/filter.h>
+#include <pcl/filters/project_inliers.h>
+#include <pcl/point_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+#include <sys/resource.h>
+
+#include <filesystem>
+#include <map>
+#include <opencv2/imgproc.hpp>
+
+#include "cloud_io.hpp"
+#include "gppc/detector.hpp"
+#include "gppc/sim/generate.hpp"
+
+using namespace gppc;
+
+namespace {
+
+struct Input {
+  std::vector<Point3f> points;
+  int width = 0, height = 0;
+  std::array<float, 3> up = {0, -1, 0};
+  [[nodiscard]] CloudView view() const { return {points, width, height}; }
+};
+
+Input fromSample(const sim::Sample& s, std::array<float, 3> up) {
+  Input in;
+  in.points = s.cloud.points;
+  in.width = s.cloud.width;
+  in.height = s.cloud.height;
+  in.up = up;
+  return in;
+}
+
+/// Inputs by name, made once.
+const std::map<std::string, Input>& inputs() {
+  static const std::map<std::string, Input> all = [] {
+    std::map<std::string, Input> m;
+    m["sim_vga_paper16"] = fromSample(sim::generateScene("paper16", 5, 31337), {0, -1, 0});
+    m["sim_vga_random"] = fromSample(sim::generateScene("random", 3, 31337), {0, -1, 0});
+    for (const char* name : {"five_people", "office1"}) {
+      const std::string path = std::string(GPPC_SHARED_DATA) + "/pcl-testdata/" + name + ".pcd";
+      if (!std::filesystem::exists(path)) continue;
+      const auto c = io::loadCloud(path, std::nullopt);
+      m[std::string("real_vga_") + name] = Input{c.points, c.width, c.height, {0, -1, 0}};
+    }
+    // LiDAR scans of one scene (a person 4 m away, a box) with 16, 64 and 128 beams.
+    for (const auto& [beams, model] :
+         {std::pair{16, sim::LidarModel::vlp16()}, {64, sim::LidarModel::os1_64()},
+          {128, sim::LidarModel::uniform(128, -22.5f, 22.5f, 0.35f)}}) {
+      sim::Mount mount;
+      mount.height = 0.8f, mount.pitch_deg = 0.0f;
+      sim::Scene scene;
+      scene.people.push_back({});
+      scene.people.back().position = {4.0f, 1.0f};
+      scene.boxes.push_back({Eigen::Vector3f(3.0f, -2.0f, 0.3f), Eigen::Vector3f(0.6f, 0.6f, 0.6f), 0.3f});
+      Input in;
+      in.points = sim::renderLidar(scene, model, mount, 1).points;
+      in.up = {0, 0, 1};
+      m["lidar_" + std::to_string(beams)] = in;
+    }
+    // Growth with the number of points: the VGA scene repeated 1, 2, 4 and 8 times side by
+    // side (shifted 12 m apart in x so that the copies do not overlap).
+    const Input& base = m["sim_vga_paper16"];
+    for (const int k : {1, 2, 4, 8}) {
+      Input in;
+      in.up = base.up;
+      for (int c = 0; c < k; ++c)
+        for (const auto& p : base.points) in.points.push_back(p + Point3f(12.0f * c, 0, 0));
+      m["scale_x" + std::to_string(k)] = in;
+    }
+    return m;
+  }();
+  return all;
+}
+
+DetectorConfig configFor(const Input& in) {
+  DetectorConfig c;
+  c.ground.up = in.up;
+  if (in.up[2] == 1) {  // LiDAR preset (config/lidar.yaml)
+    c.ground.max_tilt_deg = 30, c.ground.distance_threshold = 0.05f, c.ground.noise_growth = 0;
+    c.grid.max_range = 12;
+  }
+  return c;
+}
+
+void reportMemory(benchmark::State& state) {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["peak_rss_MiB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+void BM_gppc(benchmark::State& state, const std::string& name) {
+  const Input& in = inputs().at(name);
+  const Detector detector(configFor(in));
+  std::size_t found = 0;
+  for (auto _ : state) {
+    const auto r = detector.detect(in.view());
+    found = r.casualties.size();
+    benchmark::DoNotOptimize(found);
+  }
+  state.counters["points"] = static_cast<double>(in.points.size());
+  state.counters["casualties"] = static_cast<double>(found);
+  reportMemory(state);
+}
+
+void BM_gppc_stage(benchmark::State& state, const std::string& name, int stage) {
+  const Input& in = inputs().at(name);
+  const DetectorConfig config = configFor(in);
+  const Detector detector(config);
+  const auto ground = estimateGroundPlane(in.view(), config.ground);
+  const auto projection = projectAboveGround(in.view(), ground.plane, config.ground,
+                                             config.projection, config.grid.max_range);
+  const auto grid = buildGridMap(projection, config.grid);
+  for (auto _ : state) {
+    if (stage == 0) benchmark::DoNotOptimize(estimateGroundPlane(in.view(), config.ground));
+    if (stage == 1)
+      benchmark::DoNotOptimize(projectAboveGround(in.view(), ground.plane, config.ground,
+                                                  config.projection, config.grid.max_range));
+    if (stage == 2) benchmark::DoNotOptimize(buildGridMap(projection, config.grid));
+    if (stage == 3) benchmark::DoNotOptimize(detector.matcher().match(grid));
+  }
+}
+
+/// The method the usual way: PCL RANSAC (perpendicular-plane model, 0.02 m, tilt bound),
+/// ExtractIndices, ProjectInliers, an OpenCV occupancy image, cv::matchTemplate of one
+/// template rotated in 10 degree steps (TM_CCOEFF_NORMED).
+void BM_reference(benchmark::State& state, const std::string& name) {
+  const Input& in = inputs().at(name);
+  const DetectorConfig config = configFor(in);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const auto& p : in.points) cloud->push_back({p.x(), p.y(), p.z()});
+  // The straight supine template of gppc's bank, as an 8-bit image, and its rotations.
+  const BodyTemplate& t = makeDefaultTemplateBank(0.02f).templates.front();
+  cv::Mat tmpl(t.rows, t.cols, CV_8UC1);
+  for (int r = 0; r < t.rows; ++r)
+    for (int c = 0; c < t.cols; ++c) tmpl.at<uchar>(r, c) = t.height[r * t.cols + c] > 0 ? 255 : 0;
+  const int side = static_cast<int>(std::hypot(t.rows, t.cols)) + 2;
+  std::vector<cv::Mat> rotated;
+  for (int a = 0; a < 360; a += 10) {
+    cv::Mat canvas = cv::Mat::zeros(side, side, CV_8UC1);
+    tmpl.copyTo(canvas(cv::Rect((side - t.cols) / 2, (side - t.rows) / 2, t.cols, t.rows)));
+    cv::Mat out;
+    cv::warpAffine(canvas, out, cv::getRotationMatrix2D({side / 2.0f, side / 2.0f}, a, 1.0),
+                   canvas.size(), cv::INTER_NEAREST);
+    rotated.push_back(out);
+  }
+  double best_score = 0;
+  for (auto _ : state) {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr valid(new pcl::PointCloud<pcl::PointXYZ>);
+    pcl::Indices kept;
+    cloud->is_dense = false;
+    pcl::removeNaNFromPointCloud(*cloud, *valid, kept);
+    pcl::SACSegmentation<pcl::PointXYZ> seg;
+    seg.setOptimizeCoefficients(true);
+    seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+    seg.setMethodType(pcl::SAC_RANSAC);
+    seg.setDistanceThreshold(0.02);
+    seg.setMaxIterations(1000);
+    seg.setAxis(Eigen::Vector3f(in.up[0], in.up[1], in.up[2]));
+    seg.setEpsAngle(config.ground.max_tilt_deg * M_PI / 180.0);
+    seg.setInputCloud(valid);
+    pcl::PointIndices::Ptr inliers(new pcl::PointIndices);
+    pcl::ModelCoefficients::Ptr coefficients(new pcl::ModelCoefficients);
+    seg.segment(*inliers, *coefficients);
+    if (inliers->indices.empty()) continue;
+    pcl::ExtractIndices<pcl::PointXYZ> extract;
+    pcl::PointCloud<pcl::PointXYZ>::Ptr rest(new pcl::PointCloud<pcl::PointXYZ>);
+    extract.setInputCloud(valid);
+    extract.setIndices(inliers);
+    extract.setNegative(true);
+    extract.filter(*rest);
+    // Keep the same height band as gppc before projecting.
+    Plane plane{Eigen::Vector3f(coefficients->values[0], coefficients->values[1], coefficients->values[2]),
+                coefficients->values[3]};
+    if (plane.offset < 0) plane.normal = -plane.normal, plane.offset = -plane.offset;
+    pcl::PointCloud<pcl::PointXYZ>::Ptr band(new pcl::PointCloud<pcl::PointXYZ>);
+    for (const auto& p : *rest) {
+      const float h = plane.signedDistance({p.x, p.y, p.z});
+      if (h > 0.03f && h < 0.6f) band->push_back(p);
+    }
+    pcl::ProjectInliers<pcl::PointXYZ> project;
+    project.setModelType(pcl::SACMODEL_PLANE);
+    project.setInputCloud(band);
+    project.setModelCoefficients(coefficients);
+    pcl::PointCloud<pcl::PointXYZ> projected;
+    project.filter(projected);
+    const GroundFrame frame = GroundFrame::fromPlane(plane);
+    float lo_u = 1e9f, lo_v = 1e9f, hi_u = -1e9f, hi_v = -1e9f;
+    std::vector<Eigen::Vector2f> uv;
+    for (const auto& p : projected) {
+      const Eigen::Vector2f q = frame.toPlane({p.x, p.y, p.z});
+      if (q.norm() > config.grid.max_range) continue;
+      uv.push_back(q);
+      lo_u = std::min(lo_u, q.x()), hi_u = std::max(hi_u, q.x());
+      lo_v = std::min(lo_v, q.y()), hi_v = std::max(hi_v, q.y());
+    }
+    if (uv.empty()) continue;
+    const int cols = static_cast<int>((hi_u - lo_u) / 0.02f) + 1, rows = static_cast<int>((hi_v - lo_v) / 0.02f) + 1;
+    cv::Mat image = cv::Mat::zeros(std::max(rows, side), std::max(cols, side), CV_8UC1);
+    for (const auto& q : uv)
+      image.at<uchar>(static_cast<int>((q.y() - lo_v) / 0.02f), static_cast<int>((q.x() - lo_u) / 0.02f)) = 255;
+    best_score = 0;
+    for (const cv::Mat& r : rotated) {
+      cv::Mat scores;
+      cv::matchTemplate(image, r, scores, cv::TM_CCOEFF_NORMED);
+      double max_value = 0;
+      cv::minMaxLoc(scores, nullptr, &max_value);
+      best_score = std::max(best_score, max_value);
+    }
+    benchmark::DoNotOptimize(best_score);
+  }
+  state.counters["points"] = static_cast<double>(in.points.size());
+  state.counters["best_score"] = best_score;
+  reportMemory(state);
+}
+
+const int registered = [] {
+  const char* stages[] = {"ground", "project", "grid", "match"};
+  for (const auto& [name, in] : inputs()) {
+    const bool scale = name.rfind("scale_", 0) == 0;
+    benchmark::RegisterBenchmark(("gppc/" + name).c_str(), BM_gppc, name)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+    if (scale) continue;
+    for (int s = 0; s < 4; ++s)
+      benchmark::RegisterBenchmark(("gppc_" + std::string(stages[s]) + "/" + name).c_str(), BM_gppc_stage, name, s)
+          ->Unit(benchmark::kMillisecond)->MinTime(0.5);
+    if (name.rfind("lidar_", 0) != 0)
+      benchmark::RegisterBenchmark(("reference/" + name).c_str(), BM_reference, name)
+          ->Unit(benchmark::kMillisecond)->MinTime(1.0);
+  }
+  return 0;
+}();
+
+}  // namespace
+
+BENCHMARK_MAIN();
