@@ -49,6 +49,35 @@ cv::Mat drawGridMap(const DetectionResult& r, int scale) {
   return img;
 }
 
+cv::Mat drawDepth(const CloudView& cloud) {
+  cv::Mat depth(cloud.height, cloud.width, CV_8UC1, cv::Scalar(0));
+  cv::Mat valid(cloud.height, cloud.width, CV_8UC1, cv::Scalar(0));
+  float lo = 1e9f, hi = 0.0f;
+  for (const auto& p : cloud.points)
+    if (isFinite(p)) lo = std::min(lo, p.norm()), hi = std::max(hi, p.norm());
+  for (int v = 0; v < cloud.height; ++v)
+    for (int u = 0; u < cloud.width; ++u) {
+      const Point3f& p = cloud.points[static_cast<std::size_t>(v) * cloud.width + u];
+      if (!isFinite(p)) continue;
+      depth.at<uchar>(v, u) = static_cast<uchar>(255.0f * (hi - p.norm()) / std::max(1e-3f, hi - lo));
+      valid.at<uchar>(v, u) = 255;
+    }
+  cv::Mat colour;
+  cv::applyColorMap(depth, colour, cv::COLORMAP_JET);
+  cv::Mat out(colour.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+  colour.copyTo(out, valid);
+  return out;
+}
+
+cv::Mat sideBySide(const cv::Mat& left, const cv::Mat& right) {
+  cv::Mat scaled;
+  const double s = static_cast<double>(left.rows) / right.rows;
+  cv::resize(right, scaled, {}, s, s, cv::INTER_NEAREST);
+  cv::Mat out;
+  cv::hconcat(left, scaled, out);
+  return out;
+}
+
 void writePng(const std::string& path, const cv::Mat& image) {
   if (!cv::imwrite(path, image)) throw std::runtime_error(fmt::format("{}: cannot write PNG", path));
 }

@@ -13,6 +13,11 @@ namespace gppc::io {
 /// floor dark grey, unknown black; each detection a rotated rectangle (length x width along
 /// its axis) with a filled disc on the head end and its score.
 [[nodiscard]] cv::Mat drawGridMap(const DetectionResult& result, int scale = 2);
+/// An organized cloud as the camera saw it: depth in false colour (near red, far blue), no
+/// return black.
+[[nodiscard]] cv::Mat drawDepth(const CloudView& cloud);
+/// Two pictures side by side, the second scaled to the first's height.
+[[nodiscard]] cv::Mat sideBySide(const cv::Mat& left, const cv::Mat& right);
 void writePng(const std::string& path, const cv::Mat& image);
 /// Tiles images of any size into one sheet with a caption under each.
 [[nodiscard]] cv::Mat contactSheet(const std::vector<cv::Mat>& tiles,

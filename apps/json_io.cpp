@@ -116,7 +116,8 @@ json reportJson(const eval::Report& report) {
   out["overall"] = metrics(report.overall);
   for (const auto& [name, group] :
        {std::pair{"by_pose", &report.by_pose}, {"by_sensor", &report.by_sensor},
-        {"by_pitch", &report.by_pitch}, {"by_visibility", &report.by_visibility}}) {
+        {"by_pitch", &report.by_pitch}, {"by_visibility", &report.by_visibility},
+        {"by_range", &report.by_range}}) {
     json g = json::object();
     for (const auto& [k, m] : *group) g[k] = metrics(m);
     out[name] = g;

@@ -54,9 +54,13 @@ int runDetect(const std::vector<std::string>& inputs, const std::string& config_
       const io::LoadedCloud cloud = io::loadCloud(input, intrinsics);
       const DetectionResult result = detector.detect(cloud.view());
       std::cout << io::detectionJson(input, result).dump() << std::endl;
-      if (!png_dir.empty())
+      if (!png_dir.empty()) {
+        // An organized cloud also shows what the camera saw, beside the grid map.
+        const cv::Mat grid = io::drawGridMap(result);
+        const CloudView view = cloud.view();
         io::writePng((fs::path(png_dir) / (fs::path(input).stem().string() + ".png")).string(),
-                     io::drawGridMap(result));
+                     view.organized() ? io::sideBySide(io::drawDepth(view), grid) : grid);
+      }
     } catch (const std::exception& e) {
       std::cerr << "gppc: " << input << ": " << e.what() << "\n";
       status = 1;
@@ -90,7 +94,8 @@ void printTable(const eval::Report& r) {
                            "scenes", "tp", "fp", "fn", "prec", "recall", "f1", "AP", "ctr_m", "axis°", "head", "fp/sc");
   row("overall", r.overall);
   for (const auto& [title, group] : {std::pair{"sensor", &r.by_sensor}, {"pitch", &r.by_pitch},
-                                     {"pose", &r.by_pose}, {"visible", &r.by_visibility}})
+                                     {"pose", &r.by_pose}, {"visible", &r.by_visibility},
+                                     {"range", &r.by_range}})
     for (const auto& [k, m] : *group) row(fmt::format("{}:{}", title, k), m);
 }
 

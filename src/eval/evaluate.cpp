@@ -59,6 +59,14 @@ std::string pitchBucket(float pitch) {
   return fmt::format("{:02d}-{:02d}deg", lo, lo + 10);
 }
 
+/// Distance of a person's centre from the sensor [m], in buckets.
+std::string rangeBucket(const Point3f& centre) {
+  const float r = centre.norm();
+  if (r < 4.0f) return "0-4m";
+  if (r < 7.0f) return "4-7m";
+  return "7m+";
+}
+
 std::string visibilityBucket(float v) {
   if (v < 0.5f) return "<50%";
   if (v < 0.8f) return "50-80%";
@@ -69,7 +77,7 @@ std::string visibilityBucket(float v) {
 
 Report evaluate(const std::vector<SceneRecord>& scenes, const EvalConfig& config) {
   Accumulator overall;
-  std::map<std::string, Accumulator> pose, sensor, pitch, visibility;
+  std::map<std::string, Accumulator> pose, sensor, pitch, visibility, range;
   Report report;
   for (const SceneRecord& s : scenes) {
     const auto& people = s.truth.people;
@@ -100,7 +108,8 @@ Report evaluate(const std::vector<SceneRecord>& scenes, const EvalConfig& config
       const Eigen::Vector3f da = (d.head - d.feet).normalized(), ga = (gt.head - gt.feet).normalized();
       const double axis = std::acos(std::clamp(std::abs(double(da.dot(ga))), 0.0, 1.0)) * 180.0 / M_PI;
       Accumulator* groups[] = {&overall, &sensor[s.truth.sensor], &pitch[pitchBucket(s.truth.pitch_deg)],
-                               &pose[gt.pose], &visibility[visibilityBucket(gt.visible)]};
+                               &pose[gt.pose], &visibility[visibilityBucket(gt.visible)],
+                               &range[rangeBucket(gt.center)]};
       for (auto* g : groups) {
         ++g->m.tp;
         g->scored.push_back({d.score, true});
@@ -112,7 +121,8 @@ Report evaluate(const std::vector<SceneRecord>& scenes, const EvalConfig& config
     for (std::size_t k = 0; k < people.size(); ++k) {
       const auto& gt = people[k];
       Accumulator* groups[] = {&overall, &sensor[s.truth.sensor], &pitch[pitchBucket(s.truth.pitch_deg)],
-                               &pose[gt.pose], &visibility[visibilityBucket(gt.visible)]};
+                               &pose[gt.pose], &visibility[visibilityBucket(gt.visible)],
+                               &range[rangeBucket(gt.center)]};
       if (gt.visible < config.min_visible) {
         for (auto* g : groups) ++g->m.ignored;
         continue;
@@ -129,6 +139,7 @@ Report evaluate(const std::vector<SceneRecord>& scenes, const EvalConfig& config
   for (auto& [k, a] : sensor) report.by_sensor[k] = finish(a);
   for (auto& [k, a] : pitch) report.by_pitch[k] = finish(a);
   for (auto& [k, a] : visibility) report.by_visibility[k] = finish(a);
+  for (auto& [k, a] : range) report.by_range[k] = finish(a);
   std::stable_sort(report.failures.begin(), report.failures.end(), [](const Failure& a, const Failure& b) {
     if (a.kind != b.kind) return a.kind == "false_alarm";
     return a.kind == "false_alarm" ? a.score > b.score : a.score > b.score;

@@ -48,7 +48,7 @@ struct Failure {
 
 struct Report {
   Metrics overall;
-  std::map<std::string, Metrics> by_pose, by_sensor, by_pitch, by_visibility;
+  std::map<std::string, Metrics> by_pose, by_sensor, by_pitch, by_visibility, by_range;
   std::vector<Failure> failures;  ///< worst first: misses by visibility, false alarms by score
 };
 
