@@ -64,14 +64,15 @@ const std::map<std::string, Input>& inputs() {
       in.up = {0, 0, 1};
       m["lidar_" + std::to_string(beams)] = in;
     }
-    // Growth with the number of points: the VGA scene repeated 1, 2, 4 and 8 times side by
-    // side (shifted 12 m apart in x so that the copies do not overlap).
+    // Growth with the number of points: the VGA scene sampled 1, 2, 4 and 8 times as densely
+    // (each copy of a point moved by up to 1 mm), so the scene and its grid stay the same.
     const Input& base = m["sim_vga_paper16"];
     for (const int k : {1, 2, 4, 8}) {
       Input in;
       in.up = base.up;
       for (int c = 0; c < k; ++c)
-        for (const auto& p : base.points) in.points.push_back(p + Point3f(12.0f * c, 0, 0));
+        for (std::size_t i = 0; i < base.points.size(); ++i)
+          in.points.push_back(base.points[i] + Point3f(0.001f * ((i + c) % 3) / 2.0f, 0.001f * c / k, 0));
       m["scale_x" + std::to_string(k)] = in;
     }
     return m;
@@ -136,7 +137,8 @@ void BM_reference(benchmark::State& state, const std::string& name) {
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
   for (const auto& p : in.points) cloud->push_back({p.x(), p.y(), p.z()});
   // The straight supine template of gppc's bank, as an 8-bit image, and its rotations.
-  const BodyTemplate& t = makeDefaultTemplateBank(0.02f).templates.front();
+  const TemplateBank bank = makeDefaultTemplateBank(0.02f);
+  const BodyTemplate& t = bank.templates.front();
   cv::Mat tmpl(t.rows, t.cols, CV_8UC1);
   for (int r = 0; r < t.rows; ++r)
     for (int c = 0; c < t.cols; ++c) tmpl.at<uchar>(r, c) = t.height[r * t.cols + c] > 0 ? 255 : 0;
@@ -144,7 +146,9 @@ void BM_reference(benchmark::State& state, const std::string& name) {
   std::vector<cv::Mat> rotated;
   for (int a = 0; a < 360; a += 10) {
     cv::Mat canvas = cv::Mat::zeros(side, side, CV_8UC1);
-    tmpl.copyTo(canvas(cv::Rect((side - t.cols) / 2, (side - t.rows) / 2, t.cols, t.rows)));
+    for (int r = 0; r < t.rows; ++r)
+      for (int c = 0; c < t.cols; ++c)
+        canvas.at<uchar>((side - t.rows) / 2 + r, (side - t.cols) / 2 + c) = tmpl.at<uchar>(r, c);
     cv::Mat out;
     cv::warpAffine(canvas, out, cv::getRotationMatrix2D({side / 2.0f, side / 2.0f}, a, 1.0),
                    canvas.size(), cv::INTER_NEAREST);
@@ -195,7 +199,7 @@ void BM_reference(benchmark::State& state, const std::string& name) {
     std::vector<Eigen::Vector2f> uv;
     for (const auto& p : projected) {
       const Eigen::Vector2f q = frame.toPlane({p.x, p.y, p.z});
-      if (q.norm() > config.grid.max_range) continue;
+      if (!std::isfinite(q.x()) || !std::isfinite(q.y()) || q.norm() > config.grid.max_range) continue;
       uv.push_back(q);
       lo_u = std::min(lo_u, q.x()), hi_u = std::max(hi_u, q.x());
       lo_v = std::min(lo_v, q.y()), hi_v = std::max(hi_v, q.y());
@@ -203,8 +207,10 @@ void BM_reference(benchmark::State& state, const std::string& name) {
     if (uv.empty()) continue;
     const int cols = static_cast<int>((hi_u - lo_u) / 0.02f) + 1, rows = static_cast<int>((hi_v - lo_v) / 0.02f) + 1;
     cv::Mat image = cv::Mat::zeros(std::max(rows, side), std::max(cols, side), CV_8UC1);
-    for (const auto& q : uv)
-      image.at<uchar>(static_cast<int>((q.y() - lo_v) / 0.02f), static_cast<int>((q.x() - lo_u) / 0.02f)) = 255;
+    for (const auto& q : uv) {
+      const int r = static_cast<int>((q.y() - lo_v) / 0.02f), c = static_cast<int>((q.x() - lo_u) / 0.02f);
+      if (r >= 0 && c >= 0 && r < image.rows && c < image.cols) image.at<uchar>(r, c) = 255;
+    }
     best_score = 0;
     for (const cv::Mat& r : rotated) {
       cv::Mat scores;

@@ -10,7 +10,7 @@ build-bench/bench/bench_pipeline --benchmark_repetitions=5 --benchmark_report_ag
 python3 - build-bench/bench.json <<'PY'
 import json, sys
 runs = [b for b in json.load(open(sys.argv[1]))["benchmarks"] if b.get("aggregate_name") == "median"]
-t = {b["run_name"]: b for b in runs}
+t = {b["run_name"].split("/min_time")[0]: b for b in runs}
 print(f"{'input':<24} {'points':>8} {'gppc ms':>9} {'ground':>7} {'project':>8} {'grid':>6} {'match':>7} {'reference ms':>13} {'ratio':>6} {'peak MiB':>9}")
 for name in sorted({n.split('/', 1)[1] for n in t}):
     g = t.get(f"gppc/{name}")
