@@ -510,8 +510,8 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
       for (int a = 0; a < angles; a += kCoarseAngleStride) angle_set.push_back(a);
     }
     Hypothesis top{-1.0f, t, 0, 0, 0};
-    // Coarse placements far below the threshold are not refined: the half-resolution score
-    // tracks the full one within a few hundredths (test_body_matcher checks it).
+    // Coarse placements far below the threshold are not refined. This is an approximation: the
+    // half-resolution score is close to the full one, not equal to it (seed 5000 sweeps).
     const float coarse_floor = kCoarseFloor * config.score_threshold;
     for (const int a : angle_set) {
       const Rotated& rt = coarse[t][a];
