@@ -136,3 +136,25 @@ TEST(TemplateBank, CommittedBankMatchesTheGenerator) {
   for (std::size_t i = 0; i < fresh.templates.size(); ++i)
     EXPECT_NEAR(committed.templates[i].area(), fresh.templates[i].area(), 2) << fresh.templates[i].name;
 }
+
+TEST(BodyMatcher, SearchReachesTheExhaustiveBest) {
+  // The search is coarse-to-fine around regions, and drops coarse placements far below the
+  // threshold: compare it with every rotation and every position within 3 cells of the truth
+  // for the template it chose. (scoreAt rebuilds the grid's levels per call: kept small.)
+  const BodyMatcher matcher(makeDefaultTemplateBank(0.02f), MatchConfig{});
+  for (const float heading : {0.4f, 4.1f}) {
+    const Eigen::Vector2f centre(2.0f, 2.0f);
+    const GridMap g = gridWithBody({1.7f, 1.1f}, standardPoses()[3], centre, heading);
+    const auto found = matcher.match(g);
+    ASSERT_EQ(found.size(), 1u);
+    const Eigen::Vector2f cell = g.toCell(centre);
+    float exhaustive = 0.0f;
+    for (int a = 0; a < 72; ++a)
+      for (int dr = -3; dr <= 3; ++dr)
+        for (int dc = -3; dc <= 3; ++dc)
+          exhaustive = std::max(exhaustive, matcher.scoreAt(g, found[0].template_index, a * 5.0f * float(M_PI) / 180.0f,
+                                                            std::round(cell.x()) + dc, std::round(cell.y()) + dr));
+    EXPECT_GE(found[0].score, exhaustive - 0.02f) << heading;
+    EXPECT_LE(found[0].score, exhaustive + 1e-4f) << heading;
+  }
+}

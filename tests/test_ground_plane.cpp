@@ -129,3 +129,32 @@ TEST(EstimateGroundPlane, EmptyCloudHasNoGround) {
   const GroundResult g = estimateGroundPlane({}, GroundConfig{});
   EXPECT_FALSE(g.found);
 }
+
+TEST(EstimateGroundPlane, SubsampleAgreesWithScoringEveryPoint) {
+  // The fast path scores hypotheses on a 4096-point subsample and refits on 20000 points; the
+  // exact computation uses every finite point for both. A cluttered VGA scene, noise and all.
+  std::vector<Point3f> cloud;
+  {
+    // A floor 1 m below a camera pitched 35 deg down, with boxes on it (optical frame).
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<float> u(-2.0f, 2.0f), d(0.5f, 4.0f);
+    std::normal_distribution<float> noise(0.0f, 0.006f);
+    const float pitch = 35.0f * float(M_PI) / 180.0f;
+    const Eigen::Vector3f n(0.0f, -std::cos(pitch), -std::sin(pitch));  // floor normal toward sensor
+    const Eigen::Vector3f a = Eigen::Vector3f::UnitX(), b = n.cross(a);
+    for (int i = 0; i < 60000; ++i) cloud.push_back(-1.0f * n + u(rng) * a + d(rng) * b + noise(rng) * n);
+    for (int i = 0; i < 30000; ++i) {  // box tops 0.3 m up
+      const float x = 0.3f * u(rng), y = 1.5f + 0.2f * u(rng);
+      cloud.push_back(-0.7f * n + x * a + y * b + noise(rng) * n);
+    }
+  }
+  GroundConfig fast;
+  GroundConfig exact = fast;
+  exact.sample_size = exact.refit_size = static_cast<int>(cloud.size());
+  const GroundResult f = estimateGroundPlane({cloud}, fast);
+  const GroundResult e = estimateGroundPlane({cloud}, exact);
+  ASSERT_TRUE(f.found && e.found);
+  EXPECT_LT(angleDeg(f.plane.normal, e.plane.normal), 0.5f);
+  EXPECT_NEAR(f.plane.offset, e.plane.offset, 0.01f);
+  EXPECT_NEAR(e.plane.offset, 1.0f, 0.01f);
+}
