@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "point_stats.hpp"
+
 namespace gppc {
 
 namespace {
@@ -273,14 +275,7 @@ struct Shape {
 };
 
 Shape shapeOf(const std::vector<Eigen::Vector2f>& cells) {
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (const auto& c : cells) mean += c.cast<double>();
-  mean /= static_cast<double>(cells.size());
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-  for (const auto& c : cells) {
-    const Eigen::Vector2d q = c.cast<double>() - mean;
-    cov += q * q.transpose();
-  }
+  const auto [mean, cov] = detail::meanAndScatter(cells);
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(cov);
   const Eigen::Vector2d major = solver.eigenvectors().col(1);
   const double ratio = std::sqrt(std::max(solver.eigenvalues()(1), 1e-9) /

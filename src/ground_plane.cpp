@@ -6,6 +6,7 @@
 #include <numeric>
 #include <vector>
 
+#include "point_stats.hpp"
 #include "rng.hpp"
 
 namespace gppc {
@@ -35,19 +36,6 @@ std::optional<Plane> orientedPlane(Eigen::Vector3f normal, float offset) {
   return Plane{normal, offset};
 }
 
-/// Mean of the points and their scatter matrix (sum of outer products about the mean).
-std::pair<Eigen::Vector3d, Eigen::Matrix3d> meanAndCovariance(std::span<const Point3f> points) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& p : points) mean += p.cast<double>();
-  mean /= static_cast<double>(points.size());
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const auto& p : points) {
-    const Eigen::Vector3d q = p.cast<double>() - mean;
-    scatter += q * q.transpose();
-  }
-  return {mean, scatter};
-}
-
 }  // namespace
 
 std::optional<Plane> planeThroughPoints(const Point3f& a, const Point3f& b, const Point3f& c) {
@@ -64,7 +52,7 @@ std::optional<Plane> planeThroughPoints(const Point3f& a, const Point3f& b, cons
 
 std::optional<Plane> fitPlaneLeastSquares(std::span<const Point3f> points) {
   if (points.size() < 3) return std::nullopt;
-  const auto [mean, cov] = meanAndCovariance(points);
+  const auto [mean, cov] = detail::meanAndScatter(points);
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);
   if (solver.info() != Eigen::Success) return std::nullopt;
   const Eigen::Vector3d ev = solver.eigenvalues();
@@ -203,7 +191,7 @@ std::vector<Point3f> upFacingPoints(const std::vector<Point3f>& sample, float vo
 /// True when the points' second principal spread (standard deviation) is at least `min_sd`.
 bool spreadsInTwoDirections(const std::vector<Point3f>& points, float min_sd) {
   if (points.size() < 3) return false;
-  const auto [mean, scatter] = meanAndCovariance(points);
+  const auto [mean, scatter] = detail::meanAndScatter(points);
   const Eigen::Matrix3d cov = scatter / static_cast<double>(points.size());
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov, Eigen::EigenvaluesOnly);
   return std::sqrt(std::max(0.0, solver.eigenvalues()(1))) >= min_sd;

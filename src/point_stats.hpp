@@ -1,0 +1,29 @@
+// Mean and scatter matrix of a set of fixed-size Eigen points, accumulated in double: the
+// plane fits and the region shapes share it.
+#pragma once
+
+#include <Eigen/Core>
+#include <utility>
+
+namespace gppc::detail {
+
+/// Mean of the points and their scatter matrix (sum of outer products about the mean).
+template <typename Range>
+auto meanAndScatter(const Range& points) {
+  using Point = std::decay_t<decltype(*std::begin(points))>;
+  constexpr int D = Point::RowsAtCompileTime;
+  using Vec = Eigen::Matrix<double, D, 1>;
+  using Mat = Eigen::Matrix<double, D, D>;
+  Vec mean = Vec::Zero();
+  std::size_t n = 0;
+  for (const auto& p : points) mean += p.template cast<double>(), ++n;
+  mean /= static_cast<double>(n);
+  Mat scatter = Mat::Zero();
+  for (const auto& p : points) {
+    const Vec q = p.template cast<double>() - mean;
+    scatter += q * q.transpose();
+  }
+  return std::pair<Vec, Mat>{mean, scatter};
+}
+
+}  // namespace gppc::detail
