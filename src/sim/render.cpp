@@ -134,7 +134,8 @@ Eigen::Matrix3f mountRotation(const Mount& m, const Eigen::Matrix3f& level) {
 PlacedBody placeBody(const Person& person) {
   const PosedBody posed = poseBody(person.shape, person.pose);
   const BodyTemplate t = makeTemplate(posed, 0.01f, person.pose.name);
-  const Eigen::Vector2f centroid = rasterizeFootprint(posed.capsules, 0.01f).centroid();
+  // The template is centred on the footprint's centroid: its head point is head - centroid.
+  const Eigen::Vector2f centroid = posed.head - t.head;
   const Eigen::Matrix2f R = Eigen::Rotation2Df(person.yaw).toRotationMatrix();
   const auto toWorld2 = [&](const Eigen::Vector2f& p) -> Eigen::Vector2f {
     return person.position + R * p;
