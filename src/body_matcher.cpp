@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <thread>
@@ -33,12 +34,20 @@ constexpr float kRingWidth = 0.08f;       // [m]
 constexpr int kCoarseAngleStride = 2;     // coarse search in 2 rotation steps (10 deg)
 constexpr int kCoarsePositionStride = 2;  // ... and 2 coarse cells (8 cm)
 constexpr float kCoarseFloor = 0.7f;      // coarse placements below this share of the threshold are dropped
+constexpr float kSliceLength = 0.1f;      // body slices across the long axis, for the relief factor [m]
+constexpr float kSliceMinArea = 0.003f;   // a slice counts when this much of it is seen occupied [m^2]
+constexpr float kFlatRelief = 0.004f;     // spread of slice tops of an extruded shape (box, carpet, bench) [m]
+constexpr float kBodyRelief = 0.012f;     // ... and the spread from which a shape counts as a body [m]
+constexpr int kMaxSlices = 32;
+constexpr float kProfileWeight = 0.1f;    // share of the score's factor given to the height profile
+constexpr float kReliefWeight = 0.8f;     // ... and to the relief (the rest is constant)
 
 enum : std::uint8_t { kUnknown = 0, kOccupied = 1, kFree = 2, kNearFree = 3 };
 
 struct BodyCell {
   std::int16_t dc, dr;
   float h;
+  std::uint8_t slice;  // index of the kSliceLength slice along the template's long axis
 };
 struct RingCell {
   std::int16_t dc, dr;
@@ -46,6 +55,8 @@ struct RingCell {
 struct Rotated {
   std::vector<BodyCell> body;
   std::vector<RingCell> ring;
+  int slices = 0;
+  int slice_min_cells = 1;  // occupied cells that make a slice count
 };
 
 /// The grid at one resolution, as cell states and heights (kept side by side in `cells` for
@@ -75,6 +86,8 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   const int side = 2 * R + 1;
   std::vector<float> canvas(static_cast<std::size_t>(side) * side, 0.0f);
   std::vector<std::uint8_t> body(canvas.size(), 0);
+  std::vector<std::uint8_t> slice(canvas.size(), 0);
+  const float half_length = 0.5f * static_cast<float>(t.cols) * src_cell;
   const float c = std::cos(theta), s = std::sin(theta);
   for (int dr = -R; dr <= R; ++dr)
     for (int dc = -R; dc <= R; ++dc) {
@@ -86,19 +99,58 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
       const std::size_t i = static_cast<std::size_t>(dr + R) * side + (dc + R);
       canvas[i] = t.height[static_cast<std::size_t>(sr) * t.cols + sc];
       body[i] = canvas[i] > 0.0f;
+      // Templates lie along their columns (the stature axis).
+      slice[i] = static_cast<std::uint8_t>(
+          std::clamp(static_cast<int>((x + half_length) / kSliceLength), 0, kMaxSlices - 1));
     }
   const int ring = std::max(1, static_cast<int>(std::lround(kRingWidth / cell)));
   const auto near = dilate(body, side, side, ring);
   Rotated out;
+  out.slice_min_cells = std::max(2, static_cast<int>(std::lround(kSliceMinArea / (cell * cell))));
   for (int dr = -R; dr <= R; ++dr)
     for (int dc = -R; dc <= R; ++dc) {
       const std::size_t i = static_cast<std::size_t>(dr + R) * side + (dc + R);
-      if (body[i])
-        out.body.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr), canvas[i]});
-      else if (near[i])
+      if (body[i]) {
+        out.body.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr), canvas[i], slice[i]});
+        out.slices = std::max(out.slices, slice[i] + 1);
+      } else if (near[i]) {
         out.ring.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr)});
+      }
     }
   return out;
+}
+
+/// Relief of a placement in [0, 1], from the tops of its slices across the long axis (the
+/// highest occupied cell of each slice seen well enough). A box, a bench or a rolled carpet is
+/// an extrusion, with the same top in every slice; a body rises at the head, chest and hips and
+/// is low at the neck and shins. The spread is a median absolute deviation, scaled to a standard
+/// deviation, so that the rounded ends of a carpet or a box cut by the template do not count.
+float reliefOf(const std::array<float, kMaxSlices>& top, const std::array<int, kMaxSlices>& cells,
+               int slices, int min_cells) {
+  std::array<float, kMaxSlices> x{}, y{};
+  int used = 0;
+  for (int i = 0; i < slices; ++i)
+    if (cells[i] >= min_cells) x[used] = static_cast<float>(i), y[used++] = top[i];
+  if (used < 3) return 0.0f;
+  // Remove the linear trend, a wall seen up to the edge of the image has a sloping top. The
+  // slope joins the medians of the two halves, so that one odd slice (the rounded end of a
+  // carpet) does not tilt it.
+  const int half = used / 2;
+  const auto medianOf = [](std::array<float, kMaxSlices> v, int from, int to) {
+    std::nth_element(v.begin() + from, v.begin() + (from + to) / 2, v.begin() + to);
+    return v[static_cast<std::size_t>((from + to) / 2)];
+  };
+  const float x0 = medianOf(x, 0, half), x1 = medianOf(x, used - half, used);
+  const float y0 = medianOf(y, 0, half), y1 = medianOf(y, used - half, used);
+  const float slope = (y1 - y0) / std::max(1.0f, x1 - x0);
+  for (int i = 0; i < used; ++i) y[i] -= y0 + slope * (x[i] - x0);
+  const auto end = y.begin() + used;
+  std::nth_element(y.begin(), y.begin() + used / 2, end);
+  const float median = y[used / 2];
+  for (auto it = y.begin(); it != end; ++it) *it = std::abs(*it - median);
+  std::nth_element(y.begin(), y.begin() + used / 2, end);
+  const float spread = 1.4826f * y[used / 2];
+  return std::clamp((spread - kFlatRelief) / (kBodyRelief - kFlatRelief), 0.0f, 1.0f);
 }
 
 /// Score of a placement; returns a negative value as soon as the score is sure to stay
@@ -111,9 +163,12 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
 /// the K known body cells of |B| is normalised by sqrt(|B| * max(K, kMinKnown |B|)), so a body
 /// seen in full scores S/|B| and one seen by half is not capped at half the score.
 ///
-/// That is multiplied by a height-profile factor, 0.5 + 0.5 * max(0, r) with r the correlation
-/// of observed and expected heights over the occupied body cells: a body rises at the head,
-/// chest and hips and is low at the shins; a box, a bench or a rolled carpet is flat.
+/// That is multiplied by a shape factor 0.1 + 0.1 * max(0, r) + 0.8 * relief, with r the
+/// correlation of observed and template heights over the occupied body cells and the relief of
+/// reliefOf(). Real bodies (flatter than the template, in poses between the bank's) correlate
+/// weakly with any one template but still have relief; body-sized boxes, carpets and benches do
+/// not (kProfileWeight and kReliefWeight were chosen with `gppc eval` on seed 5000 and the
+/// real-fallen-dev clouds).
 ///
 /// Pruning is exact: with `rem` body cells left, S + rem over sqrt(|B| max(K + rem, ...)) bounds
 /// the final score (it grows with every further occupied cell), and the factor is at most 1.
@@ -124,6 +179,8 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
   float sh = 0, sH = 0, shh = 0, sHH = 0, shH = 0;
   int occupied = 0, known = 0;
   std::size_t k = 0;
+  std::array<float, kMaxSlices> slice_top{};
+  std::array<int, kMaxSlices> slice_cells{};
   for (const BodyCell& b : t.body) {
     const int x = col + b.dc, y = row + b.dr;
     std::uint8_t st = kUnknown;
@@ -138,6 +195,8 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
              kHeightWeight * std::max(0.0f, 1.0f - std::abs(h - b.h) / kHeightTolerance);
       ++occupied;
       sh += b.h, sH += h, shh += b.h * b.h, sHH += h * h, shH += b.h * h;
+      slice_top[b.slice] = std::max(slice_top[b.slice], h);
+      ++slice_cells[b.slice];
     } else if (st == kFree) {
       sum -= kFreePenalty;
     } else if (st == kNearFree) {
@@ -163,8 +222,10 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
   const double var_H = sHH / o - (sH / o) * (sH / o);
   // Noise-level height variation (a flat top) carries no profile: 1 cm floor on the spread.
   const double r = cov / std::sqrt(std::max(var_h, 1e-4) * std::max(var_H, 1e-4));
-  const float profile = 0.5f + 0.5f * static_cast<float>(std::clamp(r, 0.0, 1.0));
-  return profile * sum / std::sqrt(n * std::max(static_cast<float>(known), min_known));
+  const float profile = static_cast<float>(std::clamp(r, 0.0, 1.0));
+  const float relief = reliefOf(slice_top, slice_cells, t.slices, t.slice_min_cells);
+  const float factor = (1.0f - kProfileWeight - kReliefWeight) + kProfileWeight * profile + kReliefWeight * relief;
+  return factor * sum / std::sqrt(n * std::max(static_cast<float>(known), min_known));
 }
 
 /// Box max filter of radius r over a byte image: separable, with running counts so that the

@@ -128,6 +128,10 @@ const std::vector<BodyPose>& standardPoses() {
     add({"supine_spread", Lying::kSupine, 0, {120, 125}, {0, 0}, {25, 25}, {0, 0}, 0});
     add({"supine_star", Lying::kSupine, 0, {88, 92}, {0, 0}, {22, 22}, {0, 0}, 0});
     add({"supine_knees_up", Lying::kSupine, 0, {15, 15}, {60, 50}, {8, 8}, {0, 0}, 45});
+    // Seen in the real Kinect v2 clouds of ../shared/data/real-fallen-dev: legs together, and
+    // one knee bent out flat on the floor.
+    add({"supine_together", Lying::kSupine, 0, {5, 5}, {0, 0}, {0, 0}, {0, 0}, 0});
+    add({"supine_frog", Lying::kSupine, 0, {15, 10}, {0, 0}, {50, 4}, {110, 0}, 0});
     add({"prone", Lying::kProne, 0, {12, 12}, {0, 0}, {5, 5}, {0, 0}, 0});
     add({"prone_arms_up", Lying::kProne, 0, {150, 150}, {20, 20}, {8, 8}, {0, 0}, 0});
     add({"side", Lying::kSide, 0, {30, 40}, {20, 20}, {5, 5}, {5, 5}, 0});

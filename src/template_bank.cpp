@@ -73,9 +73,11 @@ TemplateBank makeDefaultTemplateBank(float cell) {
       const std::string name = fmt::format("{}_{:.0f}", pose.name, stature * 100);
       bank.templates.push_back(makeTemplate(body, cell, name));
       // A body on its other side, or with the limbs the other way, is the mirror image.
-      const bool asymmetric = pose.lying == Lying::kSide || pose.shoulder[0] != pose.shoulder[1] ||
-                              pose.elbow[0] != pose.elbow[1] || pose.hip[0] != pose.hip[1];
-      if (pose.lying == Lying::kSide && asymmetric)
+      // Left-right differences under 20 degrees are within the matcher's tolerance.
+      const auto differ = [](const float (&a)[2]) { return std::abs(a[0] - a[1]) >= 20.0f; };
+      const bool asymmetric = differ(pose.shoulder) || differ(pose.elbow) || differ(pose.hip) ||
+                              differ(pose.knee);
+      if (pose.lying == Lying::kSide || asymmetric)
         bank.templates.push_back(makeTemplate(body, cell, name + "_mirrored", true));
     }
   }

@@ -91,6 +91,24 @@ TEST(BodyMatcher, QuietOnAFlatBoxAndALine) {
   EXPECT_TRUE(matcher.match(g).empty());
 }
 
+TEST(BodyMatcher, ABodyOutlineAtOneHeightIsNoBody) {
+  // The relief factor: a thing with a body's outline but the same top all along (a box, a
+  // cushion cut to shape) keeps the shape evidence and loses the relief.
+  MatchConfig low;
+  low.score_threshold = 0.05f;
+  const BodyMatcher matcher(makeDefaultTemplateBank(0.02f), low);
+  const GridMap body = gridWithBody({1.75f, 1.0f}, standardPoses()[0], {2.0f, 2.0f}, 0.4f);
+  GridMap flat = body;
+  for (std::size_t i = 0; i < flat.occupied.size(); ++i)
+    if (flat.occupied[i]) flat.max_height[i] = 0.15f;
+  const auto b = matcher.match(body), f = matcher.match(flat);
+  ASSERT_FALSE(b.empty());
+  EXPECT_GT(b[0].score, 0.6f);  // 1.75 m lies between the bank's statures
+  const float flat_best = f.empty() ? 0.0f : f[0].score;
+  EXPECT_LT(flat_best, 0.3f * b[0].score);
+  EXPECT_LT(flat_best, MatchConfig{}.score_threshold);
+}
+
 TEST(BodyMatcher, TwoPeopleTwoDetections) {
   const BodyMatcher matcher(makeDefaultTemplateBank(0.02f), MatchConfig{});
   GridMap a = gridWithBody({1.75f, 1.0f}, standardPoses()[0], {1.0f, 1.0f}, 0.3f);
