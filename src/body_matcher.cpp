@@ -39,6 +39,11 @@ constexpr float kSliceMinArea = 0.003f;   // a slice counts when this much of it
 constexpr float kFlatRelief = 0.004f;     // spread of slice tops of an extruded shape (box, carpet, bench) [m]
 constexpr float kBodyRelief = 0.012f;     // ... and the spread from which a shape counts as a body [m]
 constexpr int kMaxSlices = 32;
+constexpr int kScreenStride = 8;          // the coarse search screens placements on 1 body cell in 8
+// A placement whose sample scores under this share of the bar is dropped. An approximation
+// (the sample is an estimate): on 127 scenes (seed 5000 and real) it changes no detection.
+constexpr float kCoarseScreen = 0.8f;
+constexpr float kRefineScreen = 0.9f;
 constexpr float kProfileWeight = 0.1f;    // share of the score's factor given to the height profile
 constexpr float kReliefWeight = 0.8f;     // ... and to the relief (the rest is constant)
 
@@ -57,6 +62,7 @@ struct Rotated {
   std::vector<RingCell> ring;
   int slices = 0;
   int slice_min_cells = 1;  // occupied cells that make a slice count
+  std::size_t screen_cells = 0;  // body cells of the screening sample (the first ones)
 };
 
 /// The grid at one resolution, as cell states and heights (kept side by side in `cells` for
@@ -117,6 +123,14 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
         out.ring.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr)});
       }
     }
+  // Every kScreenStride-th cell first: a sample spread over the whole body, for screening.
+  std::vector<BodyCell> ordered;
+  ordered.reserve(out.body.size());
+  for (int phase = 0; phase < kScreenStride; ++phase)
+    for (std::size_t i = static_cast<std::size_t>(phase); i < out.body.size(); i += kScreenStride)
+      ordered.push_back(out.body[i]);
+  out.screen_cells = (out.body.size() + kScreenStride - 1) / kScreenStride;
+  out.body = std::move(ordered);
   return out;
 }
 
@@ -172,7 +186,8 @@ float reliefOf(const std::array<float, kMaxSlices>& top, const std::array<int, k
 ///
 /// Pruning is exact: with `rem` body cells left, S + rem over sqrt(|B| max(K + rem, ...)) bounds
 /// the final score (it grows with every further occupied cell), and the factor is at most 1.
-float placementScore(const LevelMap& m, const Rotated& t, int col, int row, float prune_below) {
+float placementScore(const LevelMap& m, const Rotated& t, int col, int row, float prune_below,
+                     float screen_below = -1.0f) {
   const float n = static_cast<float>(t.body.size());
   const float min_known = kMinKnown * n;
   float sum = 0.0f;
@@ -203,17 +218,27 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
       sum -= kNearFreePenalty;
     }
     known += st != kUnknown;
-    if ((++k & 63) == 0) {
+    if (++k == t.screen_cells && screen_below > 0.0f) {
+      // The sample's score, as if the rest of the body looked the same.
+      const float f = n / static_cast<float>(k);
+      if (f * sum / std::sqrt(n * std::max(f * static_cast<float>(known), min_known)) < screen_below)
+        return -1.0f;
+    }
+    if ((k & 63) == 0) {
       const float rem = n - static_cast<float>(k);
       const float bound = (sum + rem) / std::sqrt(n * std::max(static_cast<float>(known) + rem, min_known));
       if (bound < prune_below) return -1.0f;
     }
   }
+  // Ring cells only lower the sum: stop once it is below the bar.
+  const float norm = std::sqrt(n * std::max(static_cast<float>(known), min_known));
+  std::size_t j = 0;
   for (const RingCell& r : t.ring) {
     const int x = col + r.dc, y = row + r.dr;
     if (x >= 0 && y >= 0 && x < m.cols && y < m.rows &&
         m.cells[static_cast<std::size_t>(y) * m.cols + x].state == kOccupied)
       sum -= kRingPenalty;
+    if ((++j & 63) == 0 && prune_below > 0.0f && sum < prune_below * norm) return -1.0f;
   }
   if (sum <= 0.0f || occupied < 3) return 0.0f;
   const double o = occupied;
@@ -225,7 +250,7 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
   const float profile = static_cast<float>(std::clamp(r, 0.0, 1.0));
   const float relief = reliefOf(slice_top, slice_cells, t.slices, t.slice_min_cells);
   const float factor = (1.0f - kProfileWeight - kReliefWeight) + kProfileWeight * profile + kReliefWeight * relief;
-  return factor * sum / std::sqrt(n * std::max(static_cast<float>(known), min_known));
+  return factor * sum / norm;
 }
 
 /// Box max filter of radius r over a byte image: separable, with running counts so that the
@@ -567,8 +592,14 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
     }
     Hypothesis top{-1.0f, t, 0, 0, 0};
     // Coarse placements far below the threshold are not refined. This is an approximation: the
-    // half-resolution score is close to the full one, not equal to it (seed 5000 sweeps).
-    const float coarse_floor = kCoarseFloor * config.score_threshold;
+    // half-resolution score is close to the full one, not equal to it (seed 5000 sweeps). Nor
+    // are those below the kKeep-th best template so far, which could not be kept (exact).
+    float coarse_floor = kCoarseFloor * config.score_threshold;
+    if (best.size() >= kKeep) {
+      std::nth_element(best.begin(), best.begin() + (kKeep - 1), best.end(),
+                       [](const Hypothesis& x, const Hypothesis& y) { return x.score > y.score; });
+      coarse_floor = std::max(coarse_floor, best[kKeep - 1].score);
+    }
     for (const int a : angle_set) {
       const Rotated& rt = coarse[t][a];
       for (float s = -seed.along; s <= seed.along; s += 2.0f * kCoarsePositionStride)
@@ -577,7 +608,8 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
           const int col = static_cast<int>(std::lround(p.x() / 2.0f));
           const int row = static_cast<int>(std::lround(p.y() / 2.0f));
           const float score =
-              placementScore(coarse_map, rt, col, row, std::max(top.score, coarse_floor));
+              placementScore(coarse_map, rt, col, row, std::max(top.score, coarse_floor),
+                             kCoarseScreen * std::max(top.score, coarse_floor));
           if (score > top.score) top = {score, t, a, col, row};
         }
     }
@@ -592,16 +624,32 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   //    within one coarse angle stride, positions within one coarse position stride.
   Hypothesis winner{-1.0f, 0, 0, 0, 0};
   const int reach = 2 * kCoarsePositionStride - 1;
-  for (const Hypothesis& h : best) {
+  // Nearest steps first: the coarse optimum's neighbourhood sets a high bar early, and later
+  // placements are pruned against it. Ties go to the first step in raster order, as if the
+  // steps were taken in that order.
+  struct Step {
+    int da, dr, dc, order;
+  };
+  std::vector<Step> steps;
+  for (int da = -kCoarseAngleStride; da <= kCoarseAngleStride; ++da)
+    for (int dr = -reach; dr <= reach; ++dr)
+      for (int dc = -reach; dc <= reach; ++dc)
+        steps.push_back({da, dr, dc, static_cast<int>(steps.size())});
+  std::stable_sort(steps.begin(), steps.end(), [](const Step& x, const Step& y) {
+    return x.da * x.da * 4 + x.dr * x.dr + x.dc * x.dc < y.da * y.da * 4 + y.dr * y.dr + y.dc * y.dc;
+  });
+  int winner_order = 0;
+  for (std::size_t hi = 0; hi < best.size(); ++hi) {
+    const Hypothesis& h = best[hi];
     if (h.score <= 0.0f) continue;
-    for (int da = -kCoarseAngleStride; da <= kCoarseAngleStride; ++da) {
-      const int a = wrap(h.a + da);
-      for (int dr = -reach; dr <= reach; ++dr)
-        for (int dc = -reach; dc <= reach; ++dc) {
-          const int col = 2 * h.col + dc, row = 2 * h.row + dr;
-          const float score = placementScore(fine_map, fine[h.t][a], col, row, winner.score);
-          if (score > winner.score) winner = {score, h.t, a, col, row};
-        }
+    for (const Step& st : steps) {
+      const int a = wrap(h.a + st.da);
+      const int col = 2 * h.col + st.dc, row = 2 * h.row + st.dr;
+      const float score = placementScore(fine_map, fine[h.t][a], col, row, winner.score,
+                                         kRefineScreen * winner.score);
+      const int order = static_cast<int>(hi) * static_cast<int>(steps.size()) + st.order;
+      if (score > winner.score || (score == winner.score && order < winner_order))
+        winner = {score, h.t, a, col, row}, winner_order = order;
     }
   }
   if (winner.score < config.score_threshold) return {};
