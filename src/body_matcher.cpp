@@ -207,7 +207,7 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
     }
     if (st == kOccupied) {
       sum += kOccupiedBase +
-             kHeightWeight * std::max(0.0f, 1.0f - std::abs(h - b.h) / kHeightTolerance);
+             kHeightWeight * std::max(0.0f, 1.0f - std::abs(h - b.h) * (1.0f / kHeightTolerance));
       ++occupied;
       sh += b.h, sH += h, shh += b.h * b.h, sHH += h * h, shH += b.h * h;
       slice_top[b.slice] = std::max(slice_top[b.slice], h);

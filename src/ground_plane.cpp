@@ -132,10 +132,15 @@ std::vector<Point3f> subsampleFinite(std::span<const Point3f> points, int target
   std::vector<Point3f> sample;
   sample.reserve(n / step + 1);
   valid_count = 0;
+  // Every step-th index from phase (a running index: a modulo per point costs more than the
+  // rest of the pass).
+  std::size_t next = phase;
   for (std::size_t i = 0; i < n; ++i) {
+    const bool take = i == next;
+    if (take) next += step;
     if (!isFinite(points[i])) continue;
     ++valid_count;
-    if (i % step == phase) sample.push_back(points[i]);
+    if (take) sample.push_back(points[i]);
   }
   return sample;
 }
