@@ -71,7 +71,10 @@ if(GPPC_BUILD_CLI)
   add_executable(gppc_cli apps/main.cpp)
   set_target_properties(gppc_cli PROPERTIES OUTPUT_NAME gppc)
   target_link_libraries(gppc_cli PRIVATE gppc_io CLI11::CLI11 fmt::fmt)
-  target_compile_definitions(gppc_cli PRIVATE GPPC_VERSION="${PROJECT_VERSION}")
+  include(GNUInstallDirs)
+  target_compile_definitions(gppc_cli PRIVATE GPPC_VERSION="${PROJECT_VERSION}"
+    GPPC_INSTALLED_BANK="${CMAKE_INSTALL_FULL_DATADIR}/gppc/templates.txt"
+    GPPC_SOURCE_BANK="${PROJECT_SOURCE_DIR}/data/templates.txt")
   gppc_warnings(gppc_cli)
 endif()
 
@@ -104,4 +107,5 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gppcConfig.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gppc)
 if(GPPC_BUILD_CLI)
   install(TARGETS gppc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(FILES data/templates.txt DESTINATION ${CMAKE_INSTALL_DATADIR}/gppc)
 endif()

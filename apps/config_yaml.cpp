@@ -52,7 +52,7 @@ std::vector<Field> fields(DetectorConfig& c) {
       {"match", "min_blob_area", &m.min_blob_area, "m^2"},
       {"match", "max_blob_extent", &m.max_blob_extent, "m"},
       {"match", "join_radius", &m.join_radius, "m"},
-      {"match", "template_bank", &m.template_bank, "path, empty: built in"},
+      {"match", "template_bank", &m.template_bank, "path; empty: built in (the CLI: data/templates.txt)"},
       {"match", "threads", &m.threads, "count"},
   };
 }

@@ -5,6 +5,7 @@
 //   gppc templates  writes the template bank
 //   gppc config   prints the default config as YAML
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -28,8 +29,24 @@ using namespace gppc;
 
 namespace {
 
+constexpr float kShippedBankCell = 0.02f;  // cell size of data/templates.txt [m]
+
+/// The bank shipped with gppc (data/templates.txt, made by `gppc templates`), installed or in
+/// the source tree; empty when neither is there.
+std::string shippedBank() {
+  for (const char* path : {GPPC_INSTALLED_BANK, GPPC_SOURCE_BANK})
+    if (fs::is_regular_file(path)) return path;
+  return {};
+}
+
+/// The config of a YAML file (or the defaults). Without a template_bank key, the shipped bank
+/// is loaded when it matches the grid's cell size; otherwise the library builds the same bank
+/// in memory.
 DetectorConfig configFrom(const std::string& path) {
-  return path.empty() ? DetectorConfig{} : io::loadConfigYaml(path);
+  DetectorConfig config = path.empty() ? DetectorConfig{} : io::loadConfigYaml(path);
+  if (config.match.template_bank.empty() && std::abs(config.grid.cell_size - kShippedBankCell) < 1e-6f)
+    config.match.template_bank = shippedBank();
+  return config;
 }
 
 void progress(std::size_t done, std::size_t total) {

@@ -73,6 +73,19 @@ TEST(Cli, SimThenDetectPrintsTheContract) {
   EXPECT_NE(e.out.find("overall"), std::string::npos);
 }
 
+TEST(Cli, LoadsTheShippedBankByDefault) {
+  // data/templates.txt (or its installed copy) unless the config names another bank.
+  const CliRun r = run("config");
+  ASSERT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("template_bank: \""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("templates.txt"), std::string::npos) << r.out;
+  const std::string cfg = ::testing::TempDir() + "/bank.yaml";
+  std::ofstream(cfg) << "grid:\n  cell_size: 0.03\n";
+  const CliRun other = run("config --config " + cfg);  // no shipped bank at 3 cm: built in
+  ASSERT_EQ(other.status, 0);
+  EXPECT_EQ(other.out.find("templates.txt"), std::string::npos) << other.out;
+}
+
 TEST(Cli, BadConfigIsAnError) {
   const std::string cfg = ::testing::TempDir() + "/bad.yaml";
   std::ofstream(cfg) << "grid:\n  cell_sise: 0.02\n";
