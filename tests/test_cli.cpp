@@ -77,13 +77,12 @@ TEST(Cli, LoadsTheShippedBankByDefault) {
   // data/templates.txt (or its installed copy) unless the config names another bank.
   const CliRun r = run("config");
   ASSERT_EQ(r.status, 0);
-  EXPECT_NE(r.out.find("template_bank: \""), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("templates.txt"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("templates.txt\"  #"), std::string::npos) << r.out;
   const std::string cfg = ::testing::TempDir() + "/bank.yaml";
   std::ofstream(cfg) << "grid:\n  cell_size: 0.03\n";
   const CliRun other = run("config --config " + cfg);  // no shipped bank at 3 cm: built in
   ASSERT_EQ(other.status, 0);
-  EXPECT_EQ(other.out.find("templates.txt"), std::string::npos) << other.out;
+  EXPECT_NE(other.out.find("template_bank: \"\"  #"), std::string::npos) << other.out;
 }
 
 TEST(Cli, BadConfigIsAnError) {
