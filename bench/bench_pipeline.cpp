@@ -25,6 +25,7 @@ struct Input {
   std::vector<Point3f> points;
   int width = 0, height = 0;
   std::array<float, 3> up = {0, -1, 0};
+  float max_range = 0.0f;  // grid.max_range when set [m]
   [[nodiscard]] CloudView view() const { return {points, width, height}; }
 };
 
@@ -75,6 +76,22 @@ const std::map<std::string, Input>& inputs() {
           in.points.push_back(base.points[i] + Point3f(0.001f * ((i + c) % 3) / 2.0f, 0.001f * c / k, 0));
       m["scale_x" + std::to_string(k)] = in;
     }
+    // Growth with the grid: the same scene on a bare floor that reaches 4, 8 and 16 m across
+    // (floor points every 5 cm, on the scene's own floor plane), with max_range to match.
+    const Plane floor = estimateGroundPlane(base.view(), GroundConfig{}).plane;
+    const GroundFrame frame = GroundFrame::fromPlane(floor);
+    for (const int side : {4, 8, 16}) {
+      Input in;
+      in.up = base.up;
+      in.max_range = static_cast<float>(side);
+      for (const auto& p : base.points)
+        if (isFinite(p)) in.points.push_back(p);
+      const float half = 0.5f * static_cast<float>(side);
+      for (float u = -half; u <= half; u += 0.05f)
+        for (float v = -half; v <= half; v += 0.05f)
+          in.points.push_back(frame.origin + u * frame.axis_u + v * frame.axis_v);
+      m["grid_" + std::to_string(side) + "m"] = in;
+    }
     return m;
   }();
   return all;
@@ -87,6 +104,7 @@ DetectorConfig configFor(const Input& in) {
     c.ground.max_tilt_deg = 30, c.ground.distance_threshold = 0.05f, c.ground.noise_growth = 0;
     c.grid.max_range = 12;
   }
+  if (in.max_range > 0.0f) c.grid.max_range = in.max_range;
   return c;
 }
 
@@ -229,7 +247,7 @@ void BM_reference(benchmark::State& state, const std::string& name) {
 const int registered = [] {
   const char* stages[] = {"ground", "project", "grid", "match"};
   for (const auto& [name, in] : inputs()) {
-    const bool scale = name.rfind("scale_", 0) == 0;
+    const bool scale = name.rfind("scale_", 0) == 0 || name.rfind("grid_", 0) == 0;
     benchmark::RegisterBenchmark(("gppc/" + name).c_str(), BM_gppc, name)->Unit(benchmark::kMillisecond)->MinTime(1.0);
     if (scale) continue;
     for (int s = 0; s < 4; ++s)
