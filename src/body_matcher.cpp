@@ -39,7 +39,7 @@ constexpr float kSliceMinArea = 0.003f;   // a slice counts when this much of it
 constexpr float kFlatRelief = 0.004f;     // spread of slice tops of an extruded shape (box, carpet, bench) [m]
 constexpr float kBodyRelief = 0.012f;     // ... and the spread from which a shape counts as a body [m]
 constexpr int kMaxSlices = 32;
-constexpr int kScreenStride = 8;          // the coarse search screens placements on 1 body cell in 8
+constexpr int kScreenStride = 8;          // placements are screened on 1 body cell in 8
 // A placement whose sample scores under this share of the bar is dropped. An approximation
 // (the sample is an estimate): on 127 scenes (seed 5000 and real) it changes no detection.
 constexpr float kCoarseScreen = 0.8f;

@@ -32,9 +32,10 @@ struct BodyMatch {
 /// clothing that returns no depth) is no evidence either way; occupied cells in a ring around
 /// the body cost too (a body does not continue into furniture). The evidence is normalised by
 /// the known part of the template (with a square-root coverage factor), and multiplied by a
-/// height-profile factor (0.5 + 0.5 * the correlation of observed and expected heights: a box
-/// top, a bench or a rolled carpet is flat where a body rises and falls). See
-/// placementScore() in body_matcher.cpp.
+/// shape factor, 0.1 + 0.1 * (correlation of observed and expected heights) + 0.8 * relief: the
+/// relief is how much the tops of 10 cm slices across the body's axis vary once a linear trend
+/// is removed (a body rises at the head, chest and hips; a box, a bench or a rolled carpet is
+/// the same all along). See placementScore() in body_matcher.cpp.
 ///
 /// Candidate regions are the connected groups of occupied cells (gaps under join_radius
 /// bridged); placements are searched around each on a half-resolution grid, the best refined

@@ -48,8 +48,8 @@ struct PosedBody {
 [[nodiscard]] PosedBody poseBody(const BodyShape& shape, const BodyPose& pose);
 
 /// The named lying poses of the template bank and the simulator: supine straight, arms out,
-/// arms above the head, spread, star (arms out, legs apart), knees up; prone straight and arms up; on the side, knees
-/// bent, recovery position, curled.
+/// arms above the head, spread, star (arms out, legs apart), knees up, legs together, one knee
+/// bent out; prone straight and arms up; on the side, knees bent, recovery position, curled.
 [[nodiscard]] const std::vector<BodyPose>& standardPoses();
 
 /// The footprint of capsules on the floor z = 0 as seen from above: cells of `cell` metres on
