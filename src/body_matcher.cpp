@@ -189,7 +189,10 @@ float reliefOf(const std::array<float, kMaxSlices>& top, const std::array<int, k
 float placementScore(const LevelMap& m, const Rotated& t, int col, int row, float prune_below,
                      float screen_below = -1.0f) {
   const float n = static_cast<float>(t.body.size());
-  const float min_known = kMinKnown * n;
+  // The normaliser of a sum over `known` known body cells (see above).
+  const auto normFor = [n, min_known = kMinKnown * n](float known) {
+    return std::sqrt(n * std::max(known, min_known));
+  };
   float sum = 0.0f;
   float sh = 0, sH = 0, shh = 0, sHH = 0, shH = 0;
   int occupied = 0, known = 0;
@@ -221,17 +224,17 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
     if (++k == t.screen_cells && screen_below > 0.0f) {
       // The sample's score, as if the rest of the body looked the same.
       const float f = n / static_cast<float>(k);
-      if (f * sum / std::sqrt(n * std::max(f * static_cast<float>(known), min_known)) < screen_below)
+      if (f * sum / normFor(f * static_cast<float>(known)) < screen_below)
         return -1.0f;
     }
     if ((k & 63) == 0) {
       const float rem = n - static_cast<float>(k);
-      const float bound = (sum + rem) / std::sqrt(n * std::max(static_cast<float>(known) + rem, min_known));
+      const float bound = (sum + rem) / normFor(static_cast<float>(known) + rem);
       if (bound < prune_below) return -1.0f;
     }
   }
   // Ring cells only lower the sum: stop once it is below the bar.
-  const float norm = std::sqrt(n * std::max(static_cast<float>(known), min_known));
+  const float norm = normFor(static_cast<float>(known));
   std::size_t j = 0;
   for (const RingCell& r : t.ring) {
     const int x = col + r.dc, y = row + r.dr;
@@ -392,6 +395,31 @@ std::vector<std::vector<Eigen::Vector2f>> splitInTwo(const std::vector<Eigen::Ve
   return parts;
 }
 
+/// One step of the refinement around a coarse optimum: rotation and position offsets, and the
+/// step's rank in raster order.
+struct RefineStep {
+  int da, dr, dc, order;
+};
+
+/// The refinement's steps: rotations within one coarse angle stride, positions within one
+/// coarse position stride, nearest first, so that the coarse optimum's neighbourhood sets a
+/// high bar early and later placements are pruned against it. Ties between equal scores go to
+/// the first step in raster order, as if the steps were taken in that order.
+const std::vector<RefineStep>& refineSteps() {
+  static const std::vector<RefineStep> steps = [] {
+    const int reach = 2 * kCoarsePositionStride - 1;
+    std::vector<RefineStep> out;
+    for (int da = -kCoarseAngleStride; da <= kCoarseAngleStride; ++da)
+      for (int dr = -reach; dr <= reach; ++dr)
+        for (int dc = -reach; dc <= reach; ++dc) out.push_back({da, dr, dc, static_cast<int>(out.size())});
+    const auto distance = [](const RefineStep& x) { return x.da * x.da * 4 + x.dr * x.dr + x.dc * x.dc; };
+    std::stable_sort(out.begin(), out.end(),
+                     [&](const RefineStep& x, const RefineStep& y) { return distance(x) < distance(y); });
+    return out;
+  }();
+  return steps;
+}
+
 }  // namespace
 
 struct BodyMatcher::Impl {
@@ -482,9 +510,16 @@ std::vector<std::vector<Eigen::Vector2f>> regionsOf(const GridMap& g, int join) 
   return regions;
 }
 
-float extentOf(const std::vector<Eigen::Vector2f>& cells) {
+/// Lower and upper corners of the cells' bounding box.
+std::pair<Eigen::Vector2f, Eigen::Vector2f> boundsOf(const std::vector<Eigen::Vector2f>& cells) {
   Eigen::Vector2f lo(1e9f, 1e9f), hi(-1e9f, -1e9f);
   for (const auto& c : cells) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+  return {lo, hi};
+}
+
+/// Diagonal of the cells' bounding box [cells].
+float extentOf(const std::vector<Eigen::Vector2f>& cells) {
+  const auto [lo, hi] = boundsOf(cells);
   return (hi - lo).norm();
 }
 
@@ -517,8 +552,7 @@ std::vector<Seed> BodyMatcher::Impl::seeds(const GridMap& g) const {
     }
     // A large region (a body against furniture, or furniture alone): seed every 0.5 m tile
     // that holds enough of it, shaped by its cells within 0.9 m.
-    Eigen::Vector2f lo(1e9f, 1e9f), hi(-1e9f, -1e9f);
-    for (const auto& c : cells) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+    const auto [lo, hi] = boundsOf(cells);
     const float tile = 0.5f / cell, radius = 0.9f / cell;
     for (float ty = lo.y(); ty <= hi.y(); ty += tile)
       for (float tx = lo.x(); tx <= hi.x(); tx += tile) {
@@ -623,26 +657,12 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   // 2. Refine the best few at full resolution, over the coarse search's steps: rotations
   //    within one coarse angle stride, positions within one coarse position stride.
   Hypothesis winner{-1.0f, 0, 0, 0, 0};
-  const int reach = 2 * kCoarsePositionStride - 1;
-  // Nearest steps first: the coarse optimum's neighbourhood sets a high bar early, and later
-  // placements are pruned against it. Ties go to the first step in raster order, as if the
-  // steps were taken in that order.
-  struct Step {
-    int da, dr, dc, order;
-  };
-  std::vector<Step> steps;
-  for (int da = -kCoarseAngleStride; da <= kCoarseAngleStride; ++da)
-    for (int dr = -reach; dr <= reach; ++dr)
-      for (int dc = -reach; dc <= reach; ++dc)
-        steps.push_back({da, dr, dc, static_cast<int>(steps.size())});
-  std::stable_sort(steps.begin(), steps.end(), [](const Step& x, const Step& y) {
-    return x.da * x.da * 4 + x.dr * x.dr + x.dc * x.dc < y.da * y.da * 4 + y.dr * y.dr + y.dc * y.dc;
-  });
+  const std::vector<RefineStep>& steps = refineSteps();
   int winner_order = 0;
   for (std::size_t hi = 0; hi < best.size(); ++hi) {
     const Hypothesis& h = best[hi];
     if (h.score <= 0.0f) continue;
-    for (const Step& st : steps) {
+    for (const RefineStep& st : steps) {
       const int a = wrap(h.a + st.da);
       const int col = 2 * h.col + st.dc, row = 2 * h.row + st.dr;
       const float score = placementScore(fine_map, fine[h.t][a], col, row, winner.score,
