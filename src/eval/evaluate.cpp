@@ -1,6 +1,7 @@
 #include "gppc/eval/evaluate.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -81,8 +82,16 @@ Report evaluate(const std::vector<SceneRecord>& scenes, const EvalConfig& config
   Report report;
   for (const SceneRecord& s : scenes) {
     const auto& people = s.truth.people;
-    Accumulator* scene_groups[] = {&overall, &sensor[s.truth.sensor], &pitch[pitchBucket(s.truth.pitch_deg)]};
+    const std::array<Accumulator*, 3> scene_groups = {&overall, &sensor[s.truth.sensor],
+                                                      &pitch[pitchBucket(s.truth.pitch_deg)]};
     for (auto* g : scene_groups) ++g->m.scenes;
+    // The groups a person counts in: the scene's, and those of the person's pose, visibility
+    // and range.
+    const auto personGroups = [&](const sim::PersonTruth& gt) {
+      return std::array<Accumulator*, 6>{scene_groups[0], scene_groups[1], scene_groups[2],
+                                         &pose[gt.pose], &visibility[visibilityBucket(gt.visible)],
+                                         &range[rangeBucket(gt.center)]};
+    };
     std::vector<std::size_t> order(s.detections.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -107,10 +116,7 @@ Report evaluate(const std::vector<SceneRecord>& scenes, const EvalConfig& config
       if (gt.visible < config.min_visible) continue;  // don't care
       const Eigen::Vector3f da = (d.head - d.feet).normalized(), ga = (gt.head - gt.feet).normalized();
       const double axis = std::acos(std::clamp(std::abs(double(da.dot(ga))), 0.0, 1.0)) * 180.0 / M_PI;
-      Accumulator* groups[] = {&overall, &sensor[s.truth.sensor], &pitch[pitchBucket(s.truth.pitch_deg)],
-                               &pose[gt.pose], &visibility[visibilityBucket(gt.visible)],
-                               &range[rangeBucket(gt.center)]};
-      for (auto* g : groups) {
+      for (auto* g : personGroups(gt)) {
         ++g->m.tp;
         g->scored.push_back({d.score, true});
         g->center_errors.push_back(best_dist);
@@ -120,9 +126,7 @@ Report evaluate(const std::vector<SceneRecord>& scenes, const EvalConfig& config
     }
     for (std::size_t k = 0; k < people.size(); ++k) {
       const auto& gt = people[k];
-      Accumulator* groups[] = {&overall, &sensor[s.truth.sensor], &pitch[pitchBucket(s.truth.pitch_deg)],
-                               &pose[gt.pose], &visibility[visibilityBucket(gt.visible)],
-                               &range[rangeBucket(gt.center)]};
+      const auto groups = personGroups(gt);
       if (gt.visible < config.min_visible) {
         for (auto* g : groups) ++g->m.ignored;
         continue;
