@@ -24,9 +24,15 @@ float angleDeg(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
   return std::acos(std::min(1.0f, std::abs(a.normalized().dot(b.normalized())))) * 180.0f / float(M_PI);
 }
 
+/// The detector at the default config, built once (building rotates the whole bank).
+const Detector& defaultDetector() {
+  static const Detector detector;
+  return detector;
+}
+
 DetectionResult run(const std::string& path) {
   const auto cloud = io::loadCloud(path, std::nullopt);
-  return Detector().detect(cloud.view());
+  return defaultDetector().detect(cloud.view());
 }
 
 }  // namespace
@@ -109,7 +115,7 @@ void expectFound(const Composite& c, const std::string& name) {
   // At the default config. These clouds were used to design the bank and the relief factor
   // (on the synthetic floor they score 0.42-0.50 against a threshold of 0.4), so this is a
   // check, not a measurement.
-  const DetectionResult r = Detector().detect({c.scene});
+  const DetectionResult r = defaultDetector().detect({c.scene});
   ASSERT_TRUE(r.ground.found) << name;
   ASSERT_GE(r.casualties.size(), 1u) << name;
   EXPECT_LT((r.casualties.front().center - c.centre).norm(), 0.4f) << name;
@@ -147,7 +153,7 @@ TEST(RealScenes, RealLyingPeopleOnARealFloorAreFound) {
   REQUIRE_DATA(dir);
   REQUIRE_DATA(room);
   const auto scene = io::loadCloud(room, std::nullopt);
-  const DetectionResult r = Detector().detect(scene.view());
+  const DetectionResult r = defaultDetector().detect(scene.view());
   ASSERT_TRUE(r.ground.found);
   const Plane& plane = r.ground.plane;
   // Rotate the floor's normal (toward the camera) onto -y, then put the floor at y = 0.
