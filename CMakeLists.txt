@@ -30,6 +30,7 @@ add_library(gppc
   src/ground_plane.cpp
   src/projection.cpp
   src/grid_map.cpp
+  src/scan_surface.cpp
   src/body_model.cpp
   src/template_bank.cpp
   src/body_matcher.cpp
@@ -107,5 +108,5 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gppcConfig.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gppc)
 if(GPPC_BUILD_CLI)
   install(TARGETS gppc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(FILES data/templates.txt DESTINATION ${CMAKE_INSTALL_DATADIR}/gppc)
+  install(FILES data/templates.txt data/templates_lidar.txt DESTINATION ${CMAKE_INSTALL_DATADIR}/gppc)
 endif()

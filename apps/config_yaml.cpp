@@ -14,7 +14,7 @@ namespace gppc::io {
 
 namespace {
 
-using FieldRef = std::variant<float*, int*, std::uint64_t*, std::string*, std::array<float, 3>*>;
+using FieldRef = std::variant<bool*, float*, int*, std::uint64_t*, std::string*, std::array<float, 3>*>;
 
 struct Field {
   const char* section;
@@ -46,12 +46,17 @@ std::vector<Field> fields(DetectorConfig& c) {
       {"projection", "max_height", &p.max_height, "m"},
       {"grid", "cell_size", &c.grid.cell_size, "m"},
       {"grid", "max_range", &c.grid.max_range, "m"},
+      {"scan", "fill_surface", &c.scan.fill_surface, "true/false"},
+      {"scan", "max_ring_gap", &c.scan.max_ring_gap, "m"},
+      {"scan", "max_column_gap", &c.scan.max_column_gap, "m"},
+      {"scan", "max_step", &c.scan.max_step, "m"},
       {"match", "angle_step_deg", &m.angle_step_deg, "deg"},
       {"match", "score_threshold", &m.score_threshold, "0..1"},
       {"match", "nms_distance", &m.nms_distance, "m"},
       {"match", "min_blob_area", &m.min_blob_area, "m^2"},
       {"match", "max_blob_extent", &m.max_blob_extent, "m"},
       {"match", "join_radius", &m.join_radius, "m"},
+      {"match", "occluded_credit", &m.occluded_credit, "0..1"},
       {"match", "template_bank", &m.template_bank, "path; empty: built in (the CLI: data/templates.txt)"},
       {"match", "threads", &m.threads, "count"},
   };

@@ -46,8 +46,10 @@ constexpr float kCoarseScreen = 0.8f;
 constexpr float kRefineScreen = 0.9f;
 constexpr float kProfileWeight = 0.1f;    // share of the score's factor given to the height profile
 constexpr float kReliefWeight = 0.8f;     // ... and to the relief (the rest is constant)
+constexpr float kShadowTop = 0.35f;       // highest obstacle whose shadow may hide part of a body [m]
+constexpr float kMaxShadow = 3.0f;        // longest shadow followed [m]
 
-enum : std::uint8_t { kUnknown = 0, kOccupied = 1, kFree = 2, kNearFree = 3 };
+enum : std::uint8_t { kUnknown = 0, kOccupied = 1, kFree = 2, kNearFree = 3, kOccluded = 4 };
 
 struct BodyCell {
   std::int16_t dc, dr;
@@ -76,6 +78,7 @@ struct LevelMap {
     std::uint8_t state;
   };
   std::vector<Packed> cells;
+  float occluded_credit = 0.0f;  // what a body cell in the shadow of an obstacle earns
   void pack() {
     cells.resize(state.size());
     for (std::size_t i = 0; i < state.size(); ++i) cells[i] = {height[i], state[i]};
@@ -175,7 +178,10 @@ float reliefOf(const std::array<float, kMaxSlices>& top, const std::array<int, k
 /// occupied cell: a limb a little off the template), occupied ring cells cost kRingPenalty.
 /// Unknown cells (hidden, out of view, dark clothing) are no evidence either way: the sum S over
 /// the K known body cells of |B| is normalised by sqrt(|B| * max(K, kMinKnown |B|)), so a body
-/// seen in full scores S/|B| and one seen by half is not capped at half the score.
+/// seen in full scores S/|B| and one seen by half is not capped at half the score. Unknown cells
+/// in the shadow of a low obstacle (kOccluded, with MatchConfig::occluded_credit > 0) earn that
+/// credit without counting as known: a body's far half, hidden behind its near half, then
+/// supports a whole-body template instead of pulling the best one onto the near half.
 ///
 /// That is multiplied by a shape factor 0.1 + 0.1 * max(0, r) + 0.8 * relief, with r the
 /// correlation of observed and template heights over the occupied body cells and the relief of
@@ -184,14 +190,22 @@ float reliefOf(const std::array<float, kMaxSlices>& top, const std::array<int, k
 /// not (kProfileWeight and kReliefWeight were chosen with `gppc eval` on seed 5000 and the
 /// real-fallen-dev clouds).
 ///
-/// Pruning is exact: with `rem` body cells left, S + rem over sqrt(|B| max(K + rem, ...)) bounds
-/// the final score (it grows with every further occupied cell), and the factor is at most 1.
+/// Pruning is exact: with `rem` body cells left, boundOf() bounds the final score over every way
+/// the rest could turn out (see there), and the factor is at most 1.
 float placementScore(const LevelMap& m, const Rotated& t, int col, int row, float prune_below,
                      float screen_below = -1.0f) {
   const float n = static_cast<float>(t.body.size());
   // The normaliser of a sum over `known` known body cells (see above).
-  const auto normFor = [n, min_known = kMinKnown * n](float known) {
-    return std::sqrt(n * std::max(known, min_known));
+  const float min_known = kMinKnown * n;
+  const auto normFor = [n, min_known](float known) { return std::sqrt(n * std::max(known, min_known)); };
+  const float occluded_credit = m.occluded_credit;
+  // The highest final score with `rem` cells left, x of them occupied (each earns at most 1) and
+  // the rest occluded (each earns occluded_credit and is not known). On [0, x_j], where the
+  // normaliser is floored, the score grows with x; beyond, it first falls then rises: the
+  // maximum is at x = 0, x_j or rem.
+  const auto boundOf = [&](float s, float kn, float rem) {
+    const auto at = [&](float x) { return (s + x + occluded_credit * (rem - x)) / normFor(kn + x); };
+    return std::max({at(0.0f), at(std::clamp(min_known - kn, 0.0f, rem)), at(rem)});
   };
   float sum = 0.0f;
   float sh = 0, sH = 0, shh = 0, sHH = 0, shH = 0;
@@ -219,19 +233,18 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
       sum -= kFreePenalty;
     } else if (st == kNearFree) {
       sum -= kNearFreePenalty;
+    } else if (st == kOccluded) {
+      sum += occluded_credit;
     }
-    known += st != kUnknown;
+    known += st != kUnknown && st != kOccluded;
     if (++k == t.screen_cells && screen_below > 0.0f) {
       // The sample's score, as if the rest of the body looked the same.
       const float f = n / static_cast<float>(k);
       if (f * sum / normFor(f * static_cast<float>(known)) < screen_below)
         return -1.0f;
     }
-    if ((k & 63) == 0) {
-      const float rem = n - static_cast<float>(k);
-      const float bound = (sum + rem) / normFor(static_cast<float>(known) + rem);
-      if (bound < prune_below) return -1.0f;
-    }
+    if ((k & 63) == 0 && boundOf(sum, static_cast<float>(known), n - static_cast<float>(k)) < prune_below)
+      return -1.0f;
   }
   // Ring cells only lower the sum: stop once it is below the bar.
   const float norm = normFor(static_cast<float>(known));
@@ -257,20 +270,29 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
 }
 
 /// Box max filter of radius r over a byte image: separable, with running counts so that the
-/// cost does not depend on r.
+/// cost does not depend on r. The vertical pass keeps one count per column and walks the rows
+/// in memory order.
 std::vector<std::uint8_t> dilate(const std::vector<std::uint8_t>& in, int cols, int rows, int r) {
   std::vector<std::uint8_t> tmp(in.size()), out(in.size());
-  std::vector<int> prefix(static_cast<std::size_t>(std::max(cols, rows)) + 1);
+  std::vector<int> prefix(static_cast<std::size_t>(cols) + 1);
   for (int y = 0; y < rows; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * cols;
     for (int x = 0; x < cols; ++x) prefix[x + 1] = prefix[x] + (in[base + x] != 0);
     for (int x = 0; x < cols; ++x)
       tmp[base + x] = prefix[std::min(cols, x + r + 1)] - prefix[std::max(0, x - r)] > 0;
   }
-  for (int x = 0; x < cols; ++x) {
-    for (int y = 0; y < rows; ++y) prefix[y + 1] = prefix[y] + (tmp[static_cast<std::size_t>(y) * cols + x] != 0);
-    for (int y = 0; y < rows; ++y)
-      out[static_cast<std::size_t>(y) * cols + x] = prefix[std::min(rows, y + r + 1)] - prefix[std::max(0, y - r)] > 0;
+  // count[x]: set cells of column x among rows [y - r, y + r].
+  std::vector<int> count(static_cast<std::size_t>(cols), 0);
+  const auto add = [&](int y, int sign) {
+    const std::uint8_t* row = tmp.data() + static_cast<std::size_t>(y) * cols;
+    for (int x = 0; x < cols; ++x) count[x] += sign * row[x];
+  };
+  for (int y = 0; y < std::min(r, rows); ++y) add(y, 1);
+  for (int y = 0; y < rows; ++y) {
+    if (y + r < rows) add(y + r, 1);
+    if (y - r - 1 >= 0) add(y - r - 1, -1);
+    std::uint8_t* o = out.data() + static_cast<std::size_t>(y) * cols;
+    for (int x = 0; x < cols; ++x) o[x] = count[x] > 0;
   }
   return out;
 }
@@ -292,9 +314,41 @@ void markNearFree(LevelMap& m, int r) {
     if (m.state[i] == kFree && near[i]) m.state[i] = kNearFree;
 }
 
+/// Unknown cells in the shadow of a low occupied one, seen from the sensor (its foot is the
+/// plane origin), become kOccluded: an obstacle of height h at distance d from a sensor at
+/// height H hides the floor from d to d H / (H - h). A body seen from one side hides its own
+/// far half so; taller things (chair seats, table tops) are not the near half of a lying body
+/// and cast no such shadow.
+void markOccluded(LevelMap& m, const GridMap& g) {
+  const float H = g.sensor_height;
+  if (!(H > 0.05f)) return;
+  const Eigen::Vector2f foot = g.toCell(Eigen::Vector2f::Zero());
+  const float cell = g.cell_size;
+  for (int y = 0; y < m.rows; ++y)
+    for (int x = 0; x < m.cols; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * m.cols + x;
+      if (m.state[i] != kOccupied) continue;
+      const Eigen::Vector2f ray = Eigen::Vector2f(x, y) - foot;
+      const float d = ray.norm() * cell;
+      if (d < 1e-3f) continue;
+      const float h = m.height[i];
+      if (h > kShadowTop || h >= H - 0.05f) continue;
+      const float length = std::min(kMaxShadow, d * h / (H - h));
+      const Eigen::Vector2f dir = ray.normalized();
+      const int steps = static_cast<int>(length / cell);
+      for (int s = 1; s <= steps; ++s) {
+        const int px = static_cast<int>(std::lround(x + dir.x() * s));
+        const int py = static_cast<int>(std::lround(y + dir.y() * s));
+        if (px < 0 || py < 0 || px >= m.cols || py >= m.rows) break;
+        auto& st = m.state[static_cast<std::size_t>(py) * m.cols + px];
+        if (st == kUnknown) st = kOccluded;
+      }
+    }
+}
+
 /// Full-resolution level: occupancy closed over gaps of kClose cells (sparse sensor rows), the
 /// filled cells taking the highest neighbouring height.
-LevelMap fineLevel(const GridMap& g) {
+LevelMap fineLevel(const GridMap& g, float occluded_credit) {
   LevelMap m;
   m.cols = g.cols, m.rows = g.rows;
   const auto closed = erode(dilate(g.occupied, g.cols, g.rows, kClose), g.cols, g.rows, kClose);
@@ -317,6 +371,8 @@ LevelMap fineLevel(const GridMap& g) {
       }
     }
   markNearFree(m, std::max(1, static_cast<int>(std::lround(kNear / g.cell_size))));
+  m.occluded_credit = occluded_credit;
+  if (occluded_credit > 0.0f) markOccluded(m, g);
   m.pack();
   return m;
 }
@@ -330,7 +386,7 @@ LevelMap coarseLevel(const LevelMap& f) {
   m.height.assign(m.state.size(), 0.0f);
   for (int y = 0; y < m.rows; ++y)
     for (int x = 0; x < m.cols; ++x) {
-      int occ = 0, fr = 0;
+      int occ = 0, fr = 0, hidden = 0;
       float h = 0.0f;
       for (int dy = 0; dy < 2; ++dy)
         for (int dx = 0; dx < 2; ++dx) {
@@ -339,13 +395,15 @@ LevelMap coarseLevel(const LevelMap& f) {
           const std::size_t i = static_cast<std::size_t>(fy) * f.cols + fx;
           occ += f.state[i] == kOccupied;
           fr += f.state[i] == kFree || f.state[i] == kNearFree;
+          hidden += f.state[i] == kOccluded;
           h = std::max(h, f.height[i]);
         }
       const std::size_t j = static_cast<std::size_t>(y) * m.cols + x;
-      m.state[j] = occ ? kOccupied : (fr >= 2 ? kFree : kUnknown);
+      m.state[j] = occ ? kOccupied : (fr >= 2 ? kFree : (hidden ? kOccluded : kUnknown));
       m.height[j] = h;
     }
   markNearFree(m, 1);
+  m.occluded_credit = f.occluded_credit;
   m.pack();
   return m;
 }
@@ -694,7 +752,7 @@ std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
   if (std::abs(grid.cell_size - impl_->bank.cell_size) > 1e-6f)
     throw InvalidArgument(fmt::format("grid cell size {} m differs from the template bank's {} m",
                                       grid.cell_size, impl_->bank.cell_size));
-  const LevelMap fine_map = fineLevel(grid);
+  const LevelMap fine_map = fineLevel(grid, impl_->config.occluded_credit);
   const LevelMap coarse_map = coarseLevel(fine_map);
   const std::vector<Seed> seeds = impl_->seeds(grid);
 
@@ -731,7 +789,7 @@ std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
 }
 
 float BodyMatcher::scoreAt(const GridMap& grid, int t, float rotation, float col, float row) const {
-  const LevelMap fine_map = fineLevel(grid);
+  const LevelMap fine_map = fineLevel(grid, impl_->config.occluded_credit);
   const int a = impl_->wrap(static_cast<int>(std::lround(rotation / (2.0f * kPi) * impl_->angles)));
   return placementScore(fine_map, impl_->fine.at(t).at(a), static_cast<int>(std::lround(col)),
                         static_cast<int>(std::lround(row)), -1e9f);

@@ -51,6 +51,13 @@ void validate(const DetectorConfig& c) {
           "grid.cell_size", c.grid.cell_size, "in [0.005, 0.2] m");
   require(finite(c.grid.max_range) && c.grid.max_range > 0.5 && c.grid.max_range <= 100,
           "grid.max_range", c.grid.max_range, "in (0.5, 100] m");
+  const auto& s = c.scan;
+  require(finite(s.max_ring_gap) && s.max_ring_gap > 0 && s.max_ring_gap <= 5, "scan.max_ring_gap",
+          s.max_ring_gap, "in (0, 5] m");
+  require(finite(s.max_column_gap) && s.max_column_gap > 0 && s.max_column_gap <= 5,
+          "scan.max_column_gap", s.max_column_gap, "in (0, 5] m");
+  require(finite(s.max_step) && s.max_step >= 0 && s.max_step <= 1, "scan.max_step", s.max_step,
+          "in [0, 1] m");
   const auto& m = c.match;
   require(m.angle_step_deg > 0 && m.angle_step_deg <= 90, "match.angle_step_deg",
           m.angle_step_deg, "in (0, 90] deg");
@@ -64,6 +71,8 @@ void validate(const DetectorConfig& c) {
           m.max_blob_extent, "> 0 m");
   require(finite(m.join_radius) && m.join_radius >= 0 && m.join_radius < 1, "match.join_radius",
           m.join_radius, "in [0, 1) m");
+  require(finite(m.occluded_credit) && m.occluded_credit >= 0 && m.occluded_credit <= 1,
+          "match.occluded_credit", m.occluded_credit, "in [0, 1]");
   require(m.threads >= 1 && m.threads <= 64, "match.threads", m.threads, "in [1, 64]");
 }
 

@@ -2,6 +2,8 @@
 
 #include <chrono>
 
+#include "gppc/scan_surface.hpp"
+
 namespace gppc {
 
 namespace {
@@ -49,6 +51,10 @@ DetectionResult Detector::detect(const CloudView& cloud) const {
 
   t = Clock::now();
   result.grid = buildGridMap(projection, config_.grid);
+  if (config_.scan.fill_surface)
+    result.grid = fillScanSurface(std::move(result.grid), cloud, organizeScan(cloud),
+                                  result.ground.plane, config_.ground, config_.projection,
+                                  config_.scan);
   result.timing_ms.grid = msSince(t);
 
   t = Clock::now();

@@ -18,6 +18,7 @@ GridMap buildGridMap(const ProjectionResult& projection, const GridConfig& confi
     throw InvalidArgument(fmt::format("grid.cell_size must be positive, got {}", config.cell_size));
   GridMap grid;
   grid.cell_size = config.cell_size;
+  grid.sensor_height = std::max(0.0f, projection.frame.plane.offset);
 
   float lo_u = std::numeric_limits<float>::max(), lo_v = lo_u;
   float hi_u = std::numeric_limits<float>::lowest(), hi_v = hi_u;

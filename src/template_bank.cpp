@@ -63,10 +63,14 @@ BodyTemplate makeTemplate(const PosedBody& body, float cell, std::string name, b
   return t;
 }
 
-TemplateBank makeDefaultTemplateBank(float cell) {
+TemplateBank makeDefaultTemplateBank(float cell, std::span<const float> statures) {
+  static constexpr float kDefaultStatures[] = {1.62f, 1.85f};
+  if (statures.empty()) statures = kDefaultStatures;
   TemplateBank bank;
   bank.cell_size = cell;
-  for (const float stature : {1.62f, 1.85f}) {
+  for (const float stature : statures) {
+    if (!(stature >= 0.5f && stature <= 2.5f))
+      throw InvalidArgument(fmt::format("template stature must be in [0.5, 2.5] m, got {}", stature));
     const BodyShape shape{stature, 1.0f};
     for (const BodyPose& pose : standardPoses()) {
       const PosedBody body = poseBody(shape, pose);

@@ -176,3 +176,90 @@ TEST(BodyMatcher, SearchReachesTheExhaustiveBest) {
     EXPECT_LE(found[0].score, exhaustive + 1e-4f) << heading;
   }
 }
+
+namespace {
+
+/// A 1.85 m supine body lying along the ray from a sensor 0.8 m up at the plane origin, its
+/// centroid 2.5 m away, with the part of it more than 0.1 m from the centroid on the `hidden`
+/// side (+1: away from the sensor, -1: toward it) unknown, as is the floor beyond it along the
+/// body's corridor.
+GridMap partSeenBody(float hidden, Eigen::Vector2f* centre) {
+  const Eigen::Vector2f dir = Eigen::Vector2f(1.0f, 1.0f).normalized();
+  *centre = 2.5f * dir;
+  GridMap g = gridWithBody({1.85f, 1.0f}, standardPoses()[0], *centre, std::atan2(dir.y(), dir.x()));
+  g.sensor_height = 0.8f;
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      const Eigen::Vector2f d = g.cellCenter(static_cast<float>(c), static_cast<float>(r)) - *centre;
+      const float along = d.dot(dir), across = std::abs(d.x() * dir.y() - d.y() * dir.x());
+      if (hidden * along > 0.1f && across < 0.5f) {
+        const std::size_t i = g.index(c, r);
+        g.occupied[i] = g.free[i] = 0, g.max_height[i] = 0.0f;
+      }
+    }
+  return g;
+}
+
+}  // namespace
+
+TEST(BodyMatcher, ABodysShadowCarriesItsFarPart) {
+  // Seen from one end, a body shows its near part; the rest is in its shadow. Without credit
+  // for the shadow the best template slides onto the near part; with it, it stays on the
+  // body's centre.
+  Eigen::Vector2f centre;
+  const GridMap g = partSeenBody(+1.0f, &centre);
+  MatchConfig config;
+  config.occluded_credit = 0.3f;
+  const auto with = BodyMatcher(makeDefaultTemplateBank(0.02f), config).match(g);
+  config.occluded_credit = 0.0f;
+  const auto without = BodyMatcher(makeDefaultTemplateBank(0.02f), config).match(g);
+  ASSERT_EQ(with.size(), 1u);
+  ASSERT_EQ(without.size(), 1u);
+  const float error_with = (with[0].center - centre).norm(), error_without = (without[0].center - centre).norm();
+  EXPECT_LT(error_with, 0.2f);
+  EXPECT_LT(error_with, error_without - 0.05f);
+  EXPECT_GT(with[0].score, without[0].score);
+}
+
+TEST(BodyMatcher, OnlyShadowsOfLowThingsEarnCredit) {
+  const TemplateBank bank = makeDefaultTemplateBank(0.02f, std::vector<float>{1.85f});
+  MatchConfig config;
+  const BodyMatcher plain(bank, config);
+  config.occluded_credit = 0.3f;
+  const BodyMatcher crediting(bank, config);
+  const auto scoreAtTruth = [&](const BodyMatcher& m, const GridMap& g, Eigen::Vector2f centre) {
+    const Eigen::Vector2f axis = bank.templates[0].head - bank.templates[0].feet;
+    const float rotation = float(M_PI) / 4.0f - std::atan2(axis.y(), axis.x());
+    const Eigen::Vector2f cell = g.toCell(centre);
+    return m.scoreAt(g, 0, rotation, std::round(cell.x()), std::round(cell.y()));
+  };
+  Eigen::Vector2f centre;
+  // The hidden half away from the sensor lies in the body's shadow: it earns the credit.
+  const GridMap far_hidden = partSeenBody(+1.0f, &centre);
+  EXPECT_GT(scoreAtTruth(crediting, far_hidden, centre), scoreAtTruth(plain, far_hidden, centre) + 0.05f);
+  // Hidden toward the sensor, it is in nobody's shadow (out of view): no credit.
+  const GridMap near_hidden = partSeenBody(-1.0f, &centre);
+  EXPECT_FLOAT_EQ(scoreAtTruth(crediting, near_hidden, centre), scoreAtTruth(plain, near_hidden, centre));
+  // A body whose near half is as high as a table top casts no credited shadow.
+  GridMap tall = far_hidden;
+  for (std::size_t i = 0; i < tall.occupied.size(); ++i)
+    if (tall.occupied[i]) tall.max_height[i] = 0.7f;
+  EXPECT_FLOAT_EQ(scoreAtTruth(crediting, tall, centre), scoreAtTruth(plain, tall, centre));
+}
+
+TEST(TemplateBank, StaturesChooseTheBodies) {
+  const TemplateBank tall = makeDefaultTemplateBank(0.02f, std::vector<float>{1.85f});
+  const TemplateBank both = makeDefaultTemplateBank(0.02f);
+  ASSERT_EQ(2 * tall.templates.size(), both.templates.size());
+  for (std::size_t i = 0; i < tall.templates.size(); ++i) {
+    EXPECT_EQ(tall.templates[i].name, both.templates[i + tall.templates.size()].name);
+    EXPECT_NEAR(tall.templates[i].length, both.templates[i + tall.templates.size()].length, 1e-6f);
+  }
+  EXPECT_THROW((void)makeDefaultTemplateBank(0.02f, std::vector<float>{3.0f}), InvalidArgument);
+  // data/templates_lidar.txt is written by `gppc templates --statures 1.85 --out ...`.
+  const TemplateBank committed = loadTemplateBank(std::string(GPPC_SOURCE_DIR) + "/data/templates_lidar.txt");
+  ASSERT_EQ(committed.templates.size(), tall.templates.size());
+  for (std::size_t i = 0; i < tall.templates.size(); ++i)
+    EXPECT_NEAR(committed.templates[i].area(), tall.templates[i].area(), 2) << tall.templates[i].name;
+}
+

@@ -48,6 +48,15 @@ struct GridConfig {
   float max_range = 10.0f;  ///< points farther than this from the sensor's foot are dropped [m]
 };
 
+/// Filling a sparse scan's surface between neighbouring returns (not in the paper; see
+/// scan_surface.hpp). For spinning LiDARs, whose rings are far apart on the floor.
+struct ScanConfig {
+  bool fill_surface = false;     ///< fill the triangles of neighbouring returns into the grid
+  float max_ring_gap = 0.8f;     ///< longest edge across rings that is filled, on the plane [m]
+  float max_column_gap = 0.3f;   ///< longest edge along a ring that is filled, on the plane [m]
+  float max_step = 0.2f;         ///< largest rise of a filled edge longer than 0.1 m [m]
+};
+
 /// Body detection on the grid map by rotated template matching (paper, Sec. IV-D).
 struct MatchConfig {
   float angle_step_deg = 5.0f;    ///< rotation step of the templates [deg]
@@ -56,6 +65,11 @@ struct MatchConfig {
   float min_blob_area = 0.08f;    ///< least occupied area of a candidate region [m^2]
   float max_blob_extent = 3.2f;   ///< largest diagonal of a candidate region [m]
   float join_radius = 0.06f;      ///< gaps narrower than this join one region [m]
+  /// What a body cell hidden in the shadow of a low obstacle (seen from the sensor) earns, on
+  /// the scale of an occupied cell's 1 [0..1]. 0: such cells are unknown, no evidence. A
+  /// LiDAR sees the near half of a body and nothing behind it; without credit the best
+  /// template is a short one over the near half, its centre pulled toward the sensor.
+  float occluded_credit = 0.0f;
   /// Template bank file written by `gppc templates`; empty: the bank built into the library.
   std::string template_bank;
   int threads = 1;  ///< worker threads for matching; 1: none. Results do not depend on it.
@@ -65,6 +79,7 @@ struct DetectorConfig {
   GroundConfig ground;
   ProjectionConfig projection;
   GridConfig grid;
+  ScanConfig scan;
   MatchConfig match;
 };
 

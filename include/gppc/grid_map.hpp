@@ -19,6 +19,8 @@ struct GridMap {
   float cell_size = 0.02f;  ///< [m]
   float origin_u = 0.0f;    ///< u of the grid's corner [m]
   float origin_v = 0.0f;    ///< v of the grid's corner [m]
+  /// Height of the sensor above the plane [m]; its foot is at (u, v) = (0, 0). 0 when unknown.
+  float sensor_height = 0.0f;
   /// Eq. (9): c(i) = 1 when at least one projected point lies in the cell, else 0.
   std::vector<std::uint8_t> occupied;
   /// 1 where floor points were seen and no obstacle: known free. Cells neither occupied nor

@@ -1,6 +1,7 @@
 // Body templates for matching: footprints with expected heights, made from the body model.
 #pragma once
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -33,8 +34,9 @@ struct TemplateBank {
                                         bool mirror = false);
 
 /// The default bank: every standard pose, its mirror image where the pose is not symmetric,
-/// at statures 1.62 m and 1.85 m.
-[[nodiscard]] TemplateBank makeDefaultTemplateBank(float cell);
+/// at each of the statures [m] (empty: 1.62 m and 1.85 m). Throws InvalidArgument for a
+/// stature outside [0.5, 2.5] m.
+[[nodiscard]] TemplateBank makeDefaultTemplateBank(float cell, std::span<const float> statures = {});
 
 /// Text format (`gppc-template-bank 1`): cell size, then per template its name, size, head,
 /// feet, footprint size and heights in millimetres. Errors throw std::runtime_error naming the

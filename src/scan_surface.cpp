@@ -1,0 +1,197 @@
+#include "gppc/scan_surface.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "gppc/ground_plane.hpp"
+
+namespace gppc {
+
+namespace {
+
+constexpr double kPi = M_PI;
+constexpr float kBinDeg = 0.02f;    // elevation histogram bin [deg]
+constexpr float kMaxRingDeg = 1.0f; // a run of elevations wider than this is not one beam [deg]
+constexpr int kMinRings = 4;
+constexpr float kShortEdge = 0.1f;  // edges up to this long may rise steeply (a body's side) [m]
+
+/// Ring of each point by elevation angle: runs of occupied histogram bins (gaps of one empty
+/// bin allowed) are beams. Returns -1 for points in no ring; `rings` receives the count.
+std::vector<int> ringsByElevation(const CloudView& cloud, int& rings) {
+  const int bins = static_cast<int>(std::lround(180.0f / kBinDeg)) + 1;
+  std::vector<int> bin_of(cloud.points.size(), -1);
+  std::vector<int> count(static_cast<std::size_t>(bins), 0);
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const Point3f& p = cloud.points[i];
+    if (!isFinite(p)) continue;
+    const double el = std::atan2(p.z(), std::hypot(p.x(), p.y())) * 180.0 / kPi;
+    const int b = std::clamp(static_cast<int>(std::lround((el + 90.0) / kBinDeg)), 0, bins - 1);
+    bin_of[i] = b;
+    ++count[static_cast<std::size_t>(b)];
+  }
+  struct Run {
+    int first, last, points;
+  };
+  std::vector<Run> runs;
+  for (int b = 0; b < bins; ++b) {
+    if (!count[static_cast<std::size_t>(b)]) continue;
+    if (!runs.empty() && b - runs.back().last <= 2) {
+      runs.back().last = b, runs.back().points += count[static_cast<std::size_t>(b)];
+    } else {
+      runs.push_back({b, b, count[static_cast<std::size_t>(b)]});
+    }
+  }
+  int fullest = 0;
+  for (const Run& r : runs) fullest = std::max(fullest, r.points);
+  // A run too wide is not one beam (an unorganized camera cloud has every elevation); a run
+  // with a sliver of the fullest ring's returns is stray points between beams.
+  std::vector<int> ring_of_bin(static_cast<std::size_t>(bins), -1);
+  rings = 0;
+  for (const Run& r : runs) {
+    if ((r.last - r.first) * kBinDeg > kMaxRingDeg || r.points < std::max(3, fullest / 50)) continue;
+    for (int b = r.first; b <= r.last; ++b) ring_of_bin[static_cast<std::size_t>(b)] = rings;
+    ++rings;
+  }
+  for (int& b : bin_of)
+    if (b >= 0) b = ring_of_bin[static_cast<std::size_t>(b)];
+  return bin_of;
+}
+
+}  // namespace
+
+ScanImage organizeScan(const CloudView& cloud) {
+  ScanImage image;
+  if (cloud.organized()) {
+    image.rings = cloud.height, image.columns = cloud.width;
+    image.index.resize(cloud.points.size());
+    for (std::size_t i = 0; i < cloud.points.size(); ++i)
+      image.index[i] = isFinite(cloud.points[i]) ? static_cast<std::int32_t>(i) : -1;
+    return image;
+  }
+  int rings = 0;
+  const std::vector<int> ring = ringsByElevation(cloud, rings);
+  if (rings < kMinRings) return {};
+
+  // Azimuth step: the median gap between the returns of the fullest ring.
+  std::vector<int> per_ring(static_cast<std::size_t>(rings), 0);
+  for (const int r : ring)
+    if (r >= 0) ++per_ring[static_cast<std::size_t>(r)];
+  const int fullest = static_cast<int>(std::max_element(per_ring.begin(), per_ring.end()) - per_ring.begin());
+  std::vector<double> azimuths;
+  for (std::size_t i = 0; i < ring.size(); ++i)
+    if (ring[i] == fullest) azimuths.push_back(std::atan2(cloud.points[i].y(), cloud.points[i].x()));
+  std::sort(azimuths.begin(), azimuths.end());
+  std::vector<double> gaps;
+  for (std::size_t i = 1; i < azimuths.size(); ++i)
+    if (azimuths[i] - azimuths[i - 1] > 1e-6) gaps.push_back(azimuths[i] - azimuths[i - 1]);
+  if (gaps.size() < 8) return {};
+  std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
+  const double step = gaps[gaps.size() / 2];
+  const int columns = static_cast<int>(std::lround(2.0 * kPi / step));
+  if (columns < 16 || columns > 100000) return {};
+  // Columns are centred on the firing azimuths: their phase is the circular mean of the
+  // fullest ring's azimuths modulo the step.
+  double s = 0.0, c = 0.0;
+  for (const double a : azimuths) s += std::sin(2.0 * kPi * a / step), c += std::cos(2.0 * kPi * a / step);
+  const double phase = std::atan2(s, c) / (2.0 * kPi);
+
+  image.rings = rings, image.columns = columns, image.wraps = true;
+  image.index.assign(static_cast<std::size_t>(rings) * columns, -1);
+  for (std::size_t i = 0; i < ring.size(); ++i) {
+    if (ring[i] < 0) continue;
+    const Point3f& p = cloud.points[i];
+    const double a = std::atan2(p.y(), p.x());
+    const int col = static_cast<int>(((std::lround(a / step - phase) % columns) + columns) % columns);
+    auto& slot = image.index[static_cast<std::size_t>(ring[i]) * columns + col];
+    // Two returns in one slot (a ring's step a little off the median): keep the nearer.
+    if (slot < 0 || p.squaredNorm() < cloud.points[static_cast<std::size_t>(slot)].squaredNorm())
+      slot = static_cast<std::int32_t>(i);
+  }
+  return image;
+}
+
+GridMap fillScanSurface(GridMap grid, const CloudView& cloud, const ScanImage& image,
+                        const Plane& plane, const GroundConfig& ground,
+                        const ProjectionConfig& projection, const ScanConfig& scan) {
+  if (grid.cols == 0 || image.rings < 2 || image.columns < 2) return grid;
+  if (image.index.size() != static_cast<std::size_t>(image.rings) * image.columns)
+    throw InvalidArgument("scan image size differs from its rings x columns");
+  const GroundFrame frame = GroundFrame::fromPlane(plane);
+  struct Vertex {
+    float col, row, h;  // fractional cell coordinates (cell centres are integers), height
+    bool kept;
+  };
+  std::vector<Vertex> vertex(image.index.size(), {0, 0, 0, false});
+  for (std::size_t i = 0; i < image.index.size(); ++i) {
+    if (image.index[i] < 0) continue;
+    const Point3f& p = cloud.points[static_cast<std::size_t>(image.index[i])];
+    if (!isFinite(p)) continue;
+    const float h = plane.signedDistance(p);
+    const bool kept = h >= std::max(groundBand(ground, p), projection.min_height) && h <= projection.max_height;
+    if (!kept) continue;
+    const Eigen::Vector2f c = grid.toCell(frame.toPlane(p));
+    vertex[i] = {c.x(), c.y(), h, true};
+  }
+  const float cell = grid.cell_size;
+  const float short2 = (kShortEdge / cell) * (kShortEdge / cell);
+  const auto edgeOk = [&](const Vertex& a, const Vertex& b, float max_len) {
+    const float dc = a.col - b.col, dr = a.row - b.row;
+    const float len2 = dc * dc + dr * dr;
+    const float max_cells = max_len / cell;
+    return len2 <= max_cells * max_cells && (len2 <= short2 || std::abs(a.h - b.h) <= scan.max_step);
+  };
+  const auto mark = [&](int col, int row, float h) {
+    if (!grid.contains(col, row)) return;
+    const std::size_t i = grid.index(col, row);
+    grid.occupied[i] = 1;
+    grid.free[i] = 0;
+    grid.max_height[i] = std::max(grid.max_height[i], h);
+  };
+  // Edges are drawn as well as the inside, so that slivers narrower than a cell leave no gaps.
+  const auto drawEdge = [&](const Vertex& a, const Vertex& b) {
+    const float len = std::hypot(a.col - b.col, a.row - b.row);
+    const int steps = std::max(1, static_cast<int>(std::ceil(2.0f * len)));
+    for (int k = 0; k <= steps; ++k) {
+      const float t = static_cast<float>(k) / steps;
+      mark(static_cast<int>(std::lround(a.col + t * (b.col - a.col))),
+           static_cast<int>(std::lround(a.row + t * (b.row - a.row))), a.h + t * (b.h - a.h));
+    }
+  };
+  const auto fillTriangle = [&](const Vertex& a, const Vertex& b, const Vertex& c) {
+    const float area = (b.col - a.col) * (c.row - a.row) - (c.col - a.col) * (b.row - a.row);
+    if (std::abs(area) > 1e-6f) {
+      const int c0 = static_cast<int>(std::ceil(std::min({a.col, b.col, c.col})));
+      const int c1 = static_cast<int>(std::floor(std::max({a.col, b.col, c.col})));
+      const int r0 = static_cast<int>(std::ceil(std::min({a.row, b.row, c.row})));
+      const int r1 = static_cast<int>(std::floor(std::max({a.row, b.row, c.row})));
+      for (int r = r0; r <= r1; ++r)
+        for (int q = c0; q <= c1; ++q) {
+          // Barycentric coordinates of the cell centre (q, r).
+          const float wb = ((q - a.col) * (c.row - a.row) - (c.col - a.col) * (r - a.row)) / area;
+          const float wc = ((b.col - a.col) * (r - a.row) - (q - a.col) * (b.row - a.row)) / area;
+          const float wa = 1.0f - wb - wc;
+          if (wa >= -1e-4f && wb >= -1e-4f && wc >= -1e-4f) mark(q, r, wa * a.h + wb * b.h + wc * c.h);
+        }
+    }
+    drawEdge(a, b), drawEdge(b, c), drawEdge(c, a);
+  };
+  const int last_column = image.wraps ? image.columns : image.columns - 1;
+  for (int k = 0; k + 1 < image.rings; ++k)
+    for (int j = 0; j < last_column; ++j) {
+      const int j1 = (j + 1) % image.columns;
+      const auto at = [&](int ring, int column) -> const Vertex& {
+        return vertex[static_cast<std::size_t>(ring) * image.columns + column];
+      };
+      const Vertex &a = at(k, j), &b = at(k, j1), &c = at(k + 1, j), &d = at(k + 1, j1);
+      // Quad a b / c d: triangles a-b-c and b-d-c; a-b and c-d run along rings, the rest across.
+      if (a.kept && b.kept && c.kept && edgeOk(a, b, scan.max_column_gap) &&
+          edgeOk(a, c, scan.max_ring_gap) && edgeOk(b, c, scan.max_ring_gap))
+        fillTriangle(a, b, c);
+      if (b.kept && d.kept && c.kept && edgeOk(c, d, scan.max_column_gap) &&
+          edgeOk(b, d, scan.max_ring_gap) && edgeOk(b, c, scan.max_ring_gap))
+        fillTriangle(b, d, c);
+    }
+  return grid;
+}
+
+}  // namespace gppc
