@@ -39,6 +39,20 @@ std::string shippedBank() {
   return {};
 }
 
+/// A template_bank named in a config file: the path as given when it exists, else next to the
+/// config file, else among the banks shipped with gppc (so that config/lidar.yaml can name
+/// templates_lidar.txt wherever it is run from). Unchanged when none exists: loading reports it.
+std::string resolveBank(const std::string& bank, const std::string& config_path) {
+  const fs::path given(bank);
+  if (given.is_absolute() || fs::exists(given)) return bank;
+  std::vector<fs::path> candidates = {fs::path(config_path).parent_path() / given};
+  for (const char* shipped : {GPPC_INSTALLED_BANK, GPPC_SOURCE_BANK})
+    candidates.push_back(fs::path(shipped).parent_path() / given);
+  for (const auto& c : candidates)
+    if (fs::is_regular_file(c)) return c.string();
+  return bank;
+}
+
 /// The config of a YAML file (or the defaults). Without a template_bank key, the shipped bank
 /// is loaded when it matches the grid's cell size; otherwise the library builds the same bank
 /// in memory.
@@ -46,6 +60,8 @@ DetectorConfig configFrom(const std::string& path) {
   DetectorConfig config = path.empty() ? DetectorConfig{} : io::loadConfigYaml(path);
   if (config.match.template_bank.empty() && std::abs(config.grid.cell_size - kShippedBankCell) < 1e-6f)
     config.match.template_bank = shippedBank();
+  else if (!config.match.template_bank.empty())
+    config.match.template_bank = resolveBank(config.match.template_bank, path);
   return config;
 }
 
@@ -227,6 +243,9 @@ int main(int argc, char** argv) {
   templates->add_option("--out", bank_out, "bank file to write")->required();
   templates->add_option("--cell-size", cell, "cell size [m]")->check(CLI::Range(0.005f, 0.2f));
   templates->add_option("--png", png_dir, "also write a picture of each template here");
+  std::vector<float> statures;
+  templates->add_option("--statures", statures, "body heights of the templates [m] (default 1.62 1.85)")
+      ->check(CLI::Range(0.5f, 2.5f));
 
   auto* config = app.add_subcommand("config", "print the config (defaults, or --config FILE) as YAML");
   config->add_option("--config", config_path, "YAML config to read");
@@ -242,7 +261,7 @@ int main(int argc, char** argv) {
     if (*evalc)
       return runEval(gt_dir, detections_path, config_path, json_out, sheet, match_distance, min_visible);
     if (*templates) {
-      const TemplateBank bank = makeDefaultTemplateBank(cell);
+      const TemplateBank bank = makeDefaultTemplateBank(cell, statures);
       saveTemplateBank(bank, bank_out);
       if (!png_dir.empty()) {
         fs::create_directories(png_dir);

@@ -1,4 +1,5 @@
-# Spinning multi-beam LiDAR, sensor frame (x forward, y left, z up).
+# Spinning multi-beam LiDAR, sensor frame (x forward, y left, z up; z is the spin axis).
+# Keys not given keep the defaults of gppc::DetectorConfig (`gppc config` prints them all).
 ground:
   up: [0, 0, 1]
   max_tilt_deg: 30      # a LiDAR on a robot is mounted near level
@@ -7,3 +8,12 @@ ground:
 grid:
   cell_size: 0.02
   max_range: 12.0
+scan:
+  fill_surface: true    # rings are up to a metre apart on a far body: fill between them
+match:
+  # The sensor sees a body's near half; its far half lies in the body's own shadow.
+  occluded_credit: 0.3
+  # Statures 1.85 m only: with the near half seen, a short template fits it as well as a
+  # whole-body one, and its centre lands off the body's (seed 5000, 500 lidar scenes).
+  template_bank: templates_lidar.txt
+  score_threshold: 0.45

@@ -85,6 +85,26 @@ TEST(Cli, LoadsTheShippedBankByDefault) {
   EXPECT_NE(other.out.find("template_bank: \"\"  #"), std::string::npos) << other.out;
 }
 
+TEST(Cli, TheLidarPresetFindsItsBankFromAnyFolder) {
+  // config/lidar.yaml names templates_lidar.txt: found among the shipped banks, whatever the
+  // working folder (the tests run in the build tree).
+  const CliRun r = run(std::string("config --config ") + GPPC_SOURCE_DIR + "/config/lidar.yaml");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto at = r.out.find("template_bank: \"");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const auto start = at + 16, end = r.out.find('"', start);
+  const std::string bank = r.out.substr(start, end - start);
+  EXPECT_TRUE(std::filesystem::is_regular_file(bank)) << bank;
+  EXPECT_EQ(std::filesystem::path(bank).filename(), "templates_lidar.txt");
+  EXPECT_NE(r.out.find("fill_surface: true"), std::string::npos) << r.out;
+  // A bank that is nowhere is an error naming it.
+  const std::string cfg = ::testing::TempDir() + "/nobank.yaml";
+  std::ofstream(cfg) << "match:\n  template_bank: no_such_bank.txt\n";
+  const CliRun missing = run("detect --config " + cfg + " x.pcd");
+  EXPECT_NE(missing.status, 0);
+  EXPECT_NE(missing.err.find("no_such_bank.txt"), std::string::npos) << missing.err;
+}
+
 TEST(Cli, BadConfigIsAnError) {
   const std::string cfg = ::testing::TempDir() + "/bad.yaml";
   std::ofstream(cfg) << "grid:\n  cell_sise: 0.02\n";

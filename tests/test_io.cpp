@@ -119,8 +119,10 @@ TEST(LoadCloud, DepthPngErrors) {
 }
 
 TEST(ConfigYaml, KeysMapOntoTheStruct) {
-  write(tmp("c.yaml"), "ground:\n  up: [0, 0, 1]\n  noise_growth: 0\nmatch:\n  score_threshold: 0.7\n");
+  write(tmp("c.yaml"), "ground:\n  up: [0, 0, 1]\n  noise_growth: 0\nmatch:\n  score_threshold: 0.7\n"
+                       "scan:\n  fill_surface: true\n");
   const DetectorConfig c = io::loadConfigYaml(tmp("c.yaml"));
+  EXPECT_TRUE(c.scan.fill_surface);
   EXPECT_EQ(c.ground.up[2], 1.0f);
   EXPECT_EQ(c.ground.noise_growth, 0.0f);
   EXPECT_FLOAT_EQ(c.match.score_threshold, 0.7f);
@@ -137,6 +139,10 @@ TEST(ConfigYaml, RejectsUnknownKeysWrongTypesAndAbsurdValues) {
   EXPECT_THROW((void)io::loadConfigYaml(tmp("t.yaml")), std::runtime_error);
   write(tmp("v.yaml"), "grid:\n  cell_size: -0.02\n");
   EXPECT_THROW((void)io::loadConfigYaml(tmp("v.yaml")), std::runtime_error);
+  write(tmp("b.yaml"), "scan:\n  fill_surface: maybe\n");
+  EXPECT_THROW((void)io::loadConfigYaml(tmp("b.yaml")), std::runtime_error);
+  write(tmp("o.yaml"), "match:\n  occluded_credit: 1.5\n");
+  EXPECT_THROW((void)io::loadConfigYaml(tmp("o.yaml")), std::runtime_error);
 }
 
 TEST(ConfigYaml, ShippedPresetsLoad) {
