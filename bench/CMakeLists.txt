@@ -5,4 +5,5 @@ add_executable(bench_pipeline bench_pipeline.cpp)
 target_include_directories(bench_pipeline SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(bench_pipeline PRIVATE gppc gppc_sim gppc_io benchmark::benchmark
                                              ${PCL_LIBRARIES} ${OpenCV_LIBS} fmt::fmt)
-target_compile_definitions(bench_pipeline PRIVATE GPPC_SHARED_DATA="${GPPC_SHARED_DATA}")
+target_compile_definitions(bench_pipeline PRIVATE GPPC_SHARED_DATA="${GPPC_SHARED_DATA}"
+                                                   GPPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

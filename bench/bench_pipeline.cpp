@@ -14,7 +14,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cloud_io.hpp"
+#include "config_yaml.hpp"
 #include "gppc/detector.hpp"
+#include "gppc/scan_surface.hpp"
 #include "gppc/sim/generate.hpp"
 
 using namespace gppc;
@@ -100,9 +102,9 @@ const std::map<std::string, Input>& inputs() {
 DetectorConfig configFor(const Input& in) {
   DetectorConfig c;
   c.ground.up = in.up;
-  if (in.up[2] == 1) {  // LiDAR preset (config/lidar.yaml)
-    c.ground.max_tilt_deg = 30, c.ground.distance_threshold = 0.05f, c.ground.noise_growth = 0;
-    c.grid.max_range = 12;
+  if (in.up[2] == 1) {  // the LiDAR preset, its bank from the source tree's data/
+    c = io::loadConfigYaml(GPPC_SOURCE_DIR "/config/lidar.yaml");
+    c.match.template_bank = GPPC_SOURCE_DIR "/data/" + c.match.template_bank;
   }
   if (in.max_range > 0.0f) c.grid.max_range = in.max_range;
   return c;
@@ -135,13 +137,21 @@ void BM_gppc_stage(benchmark::State& state, const std::string& name, int stage) 
   const auto ground = estimateGroundPlane(in.view(), config.ground);
   const auto projection = projectAboveGround(in.view(), ground.plane, config.ground,
                                              config.projection, config.grid.max_range);
-  const auto grid = buildGridMap(projection, config.grid);
+  // The grid stage: the grid map, and the scan's surface filled into it where the config asks.
+  const auto gridOf = [&] {
+    GridMap g = buildGridMap(projection, config.grid);
+    if (config.scan.fill_surface)
+      g = fillScanSurface(std::move(g), in.view(), organizeScan(in.view()), ground.plane,
+                          config.ground, config.projection, config.scan);
+    return g;
+  };
+  const auto grid = gridOf();
   for (auto _ : state) {
     if (stage == 0) benchmark::DoNotOptimize(estimateGroundPlane(in.view(), config.ground));
     if (stage == 1)
       benchmark::DoNotOptimize(projectAboveGround(in.view(), ground.plane, config.ground,
                                                   config.projection, config.grid.max_range));
-    if (stage == 2) benchmark::DoNotOptimize(buildGridMap(projection, config.grid));
+    if (stage == 2) benchmark::DoNotOptimize(gridOf());
     if (stage == 3) benchmark::DoNotOptimize(detector.matcher().match(grid));
   }
 }
