@@ -85,7 +85,25 @@ struct LevelMap {
   }
 };
 
-std::vector<std::uint8_t> dilate(const std::vector<std::uint8_t>& in, int cols, int rows, int r);
+/// Buffers of the whole-grid passes, kept between calls on one thread. A LiDAR's grid has over
+/// a million cells, and fresh pages for every frame cost more than the passes themselves (page
+/// faults took about 50 of 135 ms per cluttered 64-beam scan on this machine).
+struct Scratch {
+  std::vector<std::uint8_t> tmp, inv, dilated, closed, occ, near, joined;
+  std::vector<char> seen;
+  std::vector<int> prefix, count;
+};
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
+void dilateInto(const std::vector<std::uint8_t>& in, int cols, int rows, int r, std::vector<std::uint8_t>& out);
+std::vector<std::uint8_t> dilate(const std::vector<std::uint8_t>& in, int cols, int rows, int r) {
+  std::vector<std::uint8_t> out;
+  dilateInto(in, cols, rows, r, out);
+  return out;
+}
 
 /// Template t rotated by theta, sampled on cells of size `cell` (nearest source cell). Its
 /// ring: the cells within kRingWidth (a square neighbourhood) of the body that are not body.
@@ -269,12 +287,16 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
   return factor * sum / norm;
 }
 
-/// Box max filter of radius r over a byte image: separable, with running counts so that the
-/// cost does not depend on r. The vertical pass keeps one count per column and walks the rows
-/// in memory order.
-std::vector<std::uint8_t> dilate(const std::vector<std::uint8_t>& in, int cols, int rows, int r) {
-  std::vector<std::uint8_t> tmp(in.size()), out(in.size());
-  std::vector<int> prefix(static_cast<std::size_t>(cols) + 1);
+/// Box max filter of radius r over a byte image into `out`: separable, with running counts so
+/// that the cost does not depend on r. The vertical pass keeps one count per column and walks
+/// the rows in memory order. `in` must not be a Scratch buffer other than those named below.
+void dilateInto(const std::vector<std::uint8_t>& in, int cols, int rows, int r, std::vector<std::uint8_t>& out) {
+  Scratch& s = scratch();
+  std::vector<std::uint8_t>& tmp = s.tmp;
+  tmp.resize(in.size());
+  out.resize(in.size());
+  s.prefix.resize(static_cast<std::size_t>(cols) + 1);
+  int* prefix = s.prefix.data();
   for (int y = 0; y < rows; ++y) {
     const std::size_t base = static_cast<std::size_t>(y) * cols;
     for (int x = 0; x < cols; ++x) prefix[x + 1] = prefix[x] + (in[base + x] != 0);
@@ -282,7 +304,8 @@ std::vector<std::uint8_t> dilate(const std::vector<std::uint8_t>& in, int cols, 
       tmp[base + x] = prefix[std::min(cols, x + r + 1)] - prefix[std::max(0, x - r)] > 0;
   }
   // count[x]: set cells of column x among rows [y - r, y + r].
-  std::vector<int> count(static_cast<std::size_t>(cols), 0);
+  s.count.assign(static_cast<std::size_t>(cols), 0);
+  int* count = s.count.data();
   const auto add = [&](int y, int sign) {
     const std::uint8_t* row = tmp.data() + static_cast<std::size_t>(y) * cols;
     for (int x = 0; x < cols; ++x) count[x] += sign * row[x];
@@ -294,22 +317,24 @@ std::vector<std::uint8_t> dilate(const std::vector<std::uint8_t>& in, int cols, 
     std::uint8_t* o = out.data() + static_cast<std::size_t>(y) * cols;
     for (int x = 0; x < cols; ++x) o[x] = count[x] > 0;
   }
-  return out;
 }
 
-std::vector<std::uint8_t> erode(const std::vector<std::uint8_t>& in, int cols, int rows, int r) {
-  std::vector<std::uint8_t> inv(in.size());
+/// Box min filter: the complement of the dilated complement.
+void erodeInto(const std::vector<std::uint8_t>& in, int cols, int rows, int r, std::vector<std::uint8_t>& out) {
+  std::vector<std::uint8_t>& inv = scratch().inv;
+  inv.resize(in.size());
   for (std::size_t i = 0; i < in.size(); ++i) inv[i] = in[i] ? 0 : 1;
-  auto d = dilate(inv, cols, rows, r);
-  for (auto& v : d) v = v ? 0 : 1;
-  return d;
+  dilateInto(inv, cols, rows, r, out);
+  for (auto& v : out) v = v ? 0 : 1;
 }
 
 /// Free cells within r cells of an occupied one become kNearFree.
 void markNearFree(LevelMap& m, int r) {
-  std::vector<std::uint8_t> occ(m.state.size());
+  std::vector<std::uint8_t>& occ = scratch().occ;
+  std::vector<std::uint8_t>& near = scratch().near;
+  occ.resize(m.state.size());
   for (std::size_t i = 0; i < occ.size(); ++i) occ[i] = m.state[i] == kOccupied;
-  const auto near = dilate(occ, m.cols, m.rows, r);
+  dilateInto(occ, m.cols, m.rows, r, near);
   for (std::size_t i = 0; i < occ.size(); ++i)
     if (m.state[i] == kFree && near[i]) m.state[i] = kNearFree;
 }
@@ -348,10 +373,12 @@ void markOccluded(LevelMap& m, const GridMap& g) {
 
 /// Full-resolution level: occupancy closed over gaps of kClose cells (sparse sensor rows), the
 /// filled cells taking the highest neighbouring height.
-LevelMap fineLevel(const GridMap& g, float occluded_credit) {
-  LevelMap m;
+void fineLevel(const GridMap& g, float occluded_credit, LevelMap& m) {
   m.cols = g.cols, m.rows = g.rows;
-  const auto closed = erode(dilate(g.occupied, g.cols, g.rows, kClose), g.cols, g.rows, kClose);
+  Scratch& s = scratch();
+  dilateInto(g.occupied, g.cols, g.rows, kClose, s.dilated);
+  erodeInto(s.dilated, g.cols, g.rows, kClose, s.closed);
+  const std::vector<std::uint8_t>& closed = s.closed;
   m.state.assign(closed.size(), kUnknown);
   m.height = g.max_height;
   for (int y = 0; y < g.rows; ++y)
@@ -374,13 +401,11 @@ LevelMap fineLevel(const GridMap& g, float occluded_credit) {
   m.occluded_credit = occluded_credit;
   if (occluded_credit > 0.0f) markOccluded(m, g);
   m.pack();
-  return m;
 }
 
 /// Half resolution: a cell is occupied when any of its four is, free when none is occupied
 /// and at least two are free.
-LevelMap coarseLevel(const LevelMap& f) {
-  LevelMap m;
+void coarseLevel(const LevelMap& f, LevelMap& m) {
   m.cols = (f.cols + 1) / 2, m.rows = (f.rows + 1) / 2;
   m.state.assign(static_cast<std::size_t>(m.cols) * m.rows, kUnknown);
   m.height.assign(m.state.size(), 0.0f);
@@ -405,7 +430,6 @@ LevelMap coarseLevel(const LevelMap& f) {
   markNearFree(m, 1);
   m.occluded_credit = f.occluded_credit;
   m.pack();
-  return m;
 }
 
 struct Seed {
@@ -539,8 +563,10 @@ const TemplateBank& BodyMatcher::bank() const { return impl_->bank; }
 /// The occupied cells of each group of occupied cells connected across gaps of up to `join`
 /// cells (8-connected after dilation by `join`).
 std::vector<std::vector<Eigen::Vector2f>> regionsOf(const GridMap& g, int join) {
-  const auto joined = dilate(g.occupied, g.cols, g.rows, join);
-  std::vector<char> seen(joined.size(), 0);
+  std::vector<std::uint8_t>& joined = scratch().joined;
+  dilateInto(g.occupied, g.cols, g.rows, join, joined);
+  std::vector<char>& seen = scratch().seen;
+  seen.assign(joined.size(), 0);
   std::vector<std::vector<Eigen::Vector2f>> regions;
   std::vector<std::size_t> stack;
   for (std::size_t start = 0; start < joined.size(); ++start) {
@@ -752,8 +778,13 @@ std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
   if (std::abs(grid.cell_size - impl_->bank.cell_size) > 1e-6f)
     throw InvalidArgument(fmt::format("grid cell size {} m differs from the template bank's {} m",
                                       grid.cell_size, impl_->bank.cell_size));
-  const LevelMap fine_map = fineLevel(grid, impl_->config.occluded_credit);
-  const LevelMap coarse_map = coarseLevel(fine_map);
+  // The levels live in this thread's buffers, reused from frame to frame. Named through
+  // references: a worker thread naming the thread_local itself would get its own, empty one.
+  thread_local LevelMap fine_buffer, coarse_buffer;
+  LevelMap& fine_map = fine_buffer;
+  LevelMap& coarse_map = coarse_buffer;
+  fineLevel(grid, impl_->config.occluded_credit, fine_map);
+  coarseLevel(fine_map, coarse_map);
   const std::vector<Seed> seeds = impl_->seeds(grid);
 
   std::vector<std::vector<BodyMatch>> per_seed(seeds.size());
@@ -789,7 +820,8 @@ std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
 }
 
 float BodyMatcher::scoreAt(const GridMap& grid, int t, float rotation, float col, float row) const {
-  const LevelMap fine_map = fineLevel(grid, impl_->config.occluded_credit);
+  LevelMap fine_map;
+  fineLevel(grid, impl_->config.occluded_credit, fine_map);
   const int a = impl_->wrap(static_cast<int>(std::lround(rotation / (2.0f * kPi) * impl_->angles)));
   return placementScore(fine_map, impl_->fine.at(t).at(a), static_cast<int>(std::lround(col)),
                         static_cast<int>(std::lround(row)), -1e9f);
