@@ -26,7 +26,7 @@ struct Casualty {
 
 /// Wall-clock time of each stage [ms].
 struct StageTimes {
-  double ground = 0, project = 0, grid = 0, match = 0, total = 0;
+  double ground = 0, project = 0, grid = 0, match = 0, total = 0;  ///< grid includes the scan fill
 };
 
 struct DetectionResult {
@@ -34,7 +34,7 @@ struct DetectionResult {
   int ground_inliers = 0;  ///< points of the whole cloud within the ground band
   std::vector<Casualty> casualties;  ///< strongest first
   GroundFrame frame;                 ///< the grid's frame on the plane
-  GridMap grid;                      ///< for pictures and diagnostics
+  GridMap grid;                      ///< with the scan's surface when scan.fill_surface; for pictures and diagnostics
   std::vector<BodyMatch> matches;    ///< the casualties in grid-plane coordinates
   StageTimes timing_ms;
 };
