@@ -87,6 +87,10 @@ int runDetect(const std::vector<std::string>& inputs, const std::string& config_
       const io::LoadedCloud cloud = io::loadCloud(input, intrinsics);
       const DetectionResult result = detector.detect(cloud.view());
       std::cout << io::detectionJson(input, result).dump() << std::endl;
+      if (result.scan_rings == 0)
+        std::cerr << "gppc: " << input << ": warning: scan.fill_surface is on but the cloud has no "
+                  << "LiDAR rings (is it a LiDAR scan, in the LiDAR's frame with z its spin axis?); "
+                     "nothing was filled\n";
       if (!png_dir.empty()) {
         // An organized cloud also shows what the camera saw, beside the grid map.
         const cv::Mat grid = io::drawGridMap(result);

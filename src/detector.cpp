@@ -51,10 +51,12 @@ DetectionResult Detector::detect(const CloudView& cloud) const {
 
   t = Clock::now();
   result.grid = buildGridMap(projection, config_.grid);
-  if (config_.scan.fill_surface)
-    result.grid = fillScanSurface(std::move(result.grid), cloud, organizeScan(cloud),
-                                  result.ground.plane, config_.ground, config_.projection,
-                                  config_.scan);
+  if (config_.scan.fill_surface) {
+    const ScanImage image = organizeScan(cloud);
+    result.scan_rings = image.rings;
+    result.grid = fillScanSurface(std::move(result.grid), cloud, image, result.ground.plane,
+                                  config_.ground, config_.projection, config_.scan);
+  }
   result.timing_ms.grid = msSince(t);
 
   t = Clock::now();

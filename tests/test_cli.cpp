@@ -102,6 +102,21 @@ TEST(Cli, TheLidarPresetFindsItsBankFromAnyFolder) {
   EXPECT_TRUE(std::filesystem::is_regular_file(bank)) << bank;
   EXPECT_EQ(std::filesystem::path(bank).filename(), "templates_lidar.txt");
   EXPECT_NE(r.out.find("fill_surface: true"), std::string::npos) << r.out;
+  // A floor sampled at random (no beams, no rings) under the LiDAR preset: the floor is found,
+  // with a warning that nothing was filled.
+  const std::string flat = ::testing::TempDir() + "/no_rings.pcd";
+  {
+    std::ofstream f(flat);
+    f << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 4000\nHEIGHT 1\n"
+         "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4000\nDATA ascii\n";
+    unsigned state = 7;
+    const auto next = [&] { return (state = state * 1103515245u + 12345u) / 4294967296.0; };
+    for (int i = 0; i < 4000; ++i) f << 1.0 + 5.0 * next() << " " << -2.0 + 4.0 * next() << " -0.8\n";
+  }
+  const CliRun unringed = run(std::string("detect --config ") + GPPC_SOURCE_DIR + "/config/lidar.yaml " + flat);
+  EXPECT_EQ(unringed.status, 0) << unringed.err;
+  EXPECT_NE(unringed.out.find("\"found\":true"), std::string::npos) << unringed.out;
+  EXPECT_NE(unringed.err.find("no LiDAR rings"), std::string::npos) << unringed.err;
   // A bank that is nowhere is an error naming it.
   const std::string cfg = ::testing::TempDir() + "/nobank.yaml";
   std::ofstream(cfg) << "match:\n  template_bank: no_such_bank.txt\n";

@@ -229,6 +229,9 @@ TEST(FillScanSurface, RestoresTheFootprintOfAFarPersonSeenByA64BeamLidar) {
   // And the detector finds the person only with the fill.
   config.scan.fill_surface = true;
   const DetectionResult with = Detector(config).detect(cloud);
+  // The beams that hit something (those above the horizon see no ceiling here).
+  EXPECT_GT(with.scan_rings, 16);
+  EXPECT_LE(with.scan_rings, 64);
   ASSERT_EQ(with.casualties.size(), 1u);
   EXPECT_LT((with.casualties[0].center.head<2>() - placed.center).norm(), 0.3f);
   config.scan.fill_surface = false;

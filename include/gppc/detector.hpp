@@ -36,6 +36,10 @@ struct DetectionResult {
   GroundFrame frame;                 ///< the grid's frame on the plane
   GridMap grid;                      ///< with the scan's surface when scan.fill_surface; for pictures and diagnostics
   std::vector<BodyMatch> matches;    ///< the casualties in grid-plane coordinates
+  /// Rings of the scan image whose surface was filled; -1 when scan.fill_surface is off, 0
+  /// when the cloud has no ring structure (then nothing was filled: not a LiDAR scan, or not
+  /// in the LiDAR's frame with z its spin axis).
+  int scan_rings = -1;
   StageTimes timing_ms;
 };
 
