@@ -6,6 +6,7 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -51,6 +52,32 @@ LoadedCloud fromPcl(const pcl::PointCloud<pcl::PointXYZ>& cloud) {
   return out;
 }
 
+/// The integer `ring` field of a blob (Velodyne and Ouster drivers write one), or nothing.
+/// Throws for a ring field that is not a single non-negative integer below 65536.
+std::vector<std::uint16_t> ringsOf(const pcl::PCLPointCloud2& blob) {
+  const auto field = std::find_if(blob.fields.begin(), blob.fields.end(),
+                                  [](const pcl::PCLPointField& f) { return lower(f.name) == "ring"; });
+  if (field == blob.fields.end()) return {};
+  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+  std::vector<std::uint16_t> rings(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* at = blob.data.data() + i * blob.point_step + field->offset;
+    double value = 0;
+    switch (field->datatype) {
+      case pcl::PCLPointField::UINT8: value = *at; break;
+      case pcl::PCLPointField::INT8: value = static_cast<std::int8_t>(*at); break;
+      case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy(&v, at, 2); value = v; break; }
+      case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy(&v, at, 2); value = v; break; }
+      case pcl::PCLPointField::UINT32: { std::uint32_t v; std::memcpy(&v, at, 4); value = v; break; }
+      case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy(&v, at, 4); value = v; break; }
+      default: throw fail("the ring field must be an integer");
+    }
+    if (value < 0 || value > 65535) throw fail(fmt::format("ring {} of point {} is out of range", value, i));
+    rings[i] = static_cast<std::uint16_t>(value);
+  }
+  return rings;
+}
+
 LoadedCloud loadPcd(const std::string& path) {
   pcl::PCDReader reader;
   pcl::PCLPointCloud2 header;
@@ -73,11 +100,15 @@ LoadedCloud loadPcd(const std::string& path) {
       throw fail(fmt::format("truncated binary PCD: header declares {} points ({} bytes), file has {} data bytes",
                              declared, declared * point_step, bytes - std::min<std::uintmax_t>(bytes, offset)));
   }
+  pcl::PCLPointCloud2 blob;
+  if (reader.read(path, blob) != 0) throw fail("corrupted or truncated PCD data");
   pcl::PointCloud<pcl::PointXYZ> cloud;
-  if (reader.read(path, cloud) != 0) throw fail("corrupted or truncated PCD data");
-  if (cloud.size() != declared)
+  pcl::fromPCLPointCloud2(blob, cloud);
+  if (cloud.size() != declared || blob.data.size() < declared * blob.point_step)
     throw fail(fmt::format("PCD data has {} points, header declares {}", cloud.size(), declared));
-  return fromPcl(cloud);
+  LoadedCloud out = fromPcl(cloud);
+  out.rings = ringsOf(blob);
+  return out;
 }
 
 LoadedCloud loadPly(const std::string& path) {
@@ -87,7 +118,9 @@ LoadedCloud loadPly(const std::string& path) {
   if (!hasXyz(blob.fields)) throw fail("PLY has no x y z vertex properties");
   pcl::PointCloud<pcl::PointXYZ> cloud;
   pcl::fromPCLPointCloud2(blob, cloud);
-  return fromPcl(cloud);
+  LoadedCloud out = fromPcl(cloud);
+  out.rings = ringsOf(blob);
+  return out;
 }
 
 LoadedCloud loadDepthPng(const std::string& path, const std::optional<Intrinsics>& k) {

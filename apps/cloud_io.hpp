@@ -23,12 +23,14 @@ struct LoadedCloud {
   std::vector<Point3f> points;  ///< invalid points (NaN, inf, zero depth) are NaN
   int width = 0, height = 0;    ///< organized size, 0 when unorganized
   int finite = 0;               ///< finite points
+  std::vector<std::uint16_t> rings;  ///< a PCD's or PLY's integer `ring` field; empty without one
   [[nodiscard]] CloudView view() const {
-    return {points, height > 1 ? width : 0, height > 1 ? height : 0};
+    return {points, height > 1 ? width : 0, height > 1 ? height : 0, rings};
   }
 };
 
-/// Loads .pcd, .ply or .png (a depth image, needs intrinsics). Throws std::runtime_error with
+/// Loads .pcd, .ply or .png (a depth image, needs intrinsics), and a LiDAR driver's `ring`
+/// field when the file has one. Throws std::runtime_error with
 /// a one-line reason (missing, a directory, empty, truncated, malformed, no x y z fields, an
 /// 8-bit image, ...). Points that are not finite become NaN; a zero depth pixel is NaN.
 [[nodiscard]] LoadedCloud loadCloud(const std::string& path,

@@ -57,6 +57,21 @@ std::vector<int> ringsByElevation(const CloudView& cloud, int& rings) {
   return bin_of;
 }
 
+/// Ring of each point from the driver's ring numbers, made consecutive (a ring that returned
+/// nothing leaves no gap). Returns -1 for non-finite points.
+std::vector<int> ringsByField(const CloudView& cloud, int& rings) {
+  std::vector<int> rank(65536, -1);
+  for (std::size_t i = 0; i < cloud.points.size(); ++i)
+    if (isFinite(cloud.points[i])) rank[cloud.rings[i]] = 0;
+  rings = 0;
+  for (int& r : rank)
+    if (r == 0) r = rings++;
+  std::vector<int> ring(cloud.points.size(), -1);
+  for (std::size_t i = 0; i < cloud.points.size(); ++i)
+    if (isFinite(cloud.points[i])) ring[i] = rank[cloud.rings[i]];
+  return ring;
+}
+
 }  // namespace
 
 ScanImage organizeScan(const CloudView& cloud) {
@@ -69,7 +84,9 @@ ScanImage organizeScan(const CloudView& cloud) {
     return image;
   }
   int rings = 0;
-  const std::vector<int> ring = ringsByElevation(cloud, rings);
+  const std::vector<int> ring = cloud.rings.size() == cloud.points.size() && !cloud.rings.empty()
+                                    ? ringsByField(cloud, rings)
+                                    : ringsByElevation(cloud, rings);
   if (rings < kMinRings) return {};
 
   // Azimuth step: the median gap between the returns of the fullest ring.

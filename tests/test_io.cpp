@@ -42,6 +42,22 @@ TEST(LoadCloud, AsciiPcdWithExtraFields) {
   EXPECT_FALSE(isFinite(c.points[1]));
 }
 
+TEST(LoadCloud, ALidarDriversRingField) {
+  write(tmp("r.pcd"),
+        "VERSION 0.7\nFIELDS x y z intensity ring\nSIZE 4 4 4 4 2\nTYPE F F F F U\nCOUNT 1 1 1 1 1\n"
+        "WIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n1 2 3 9 15\n4 5 6 0 0\n7 8 9 1 7\n");
+  const auto c = io::loadCloud(tmp("r.pcd"), std::nullopt);
+  EXPECT_EQ(c.rings, (std::vector<std::uint16_t>{15, 0, 7}));
+  EXPECT_EQ(c.view().rings.size(), 3u);
+  EXPECT_EQ(c.points[2], Point3f(7, 8, 9));
+  EXPECT_TRUE(io::loadCloud(tmp("a.pcd"), std::nullopt).rings.empty());  // no ring field
+  write(tmp("rf.pcd"),
+        "VERSION 0.7\nFIELDS x y z ring\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"
+        "WIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2 3 0.5\n");
+  EXPECT_NE(errorOf(tmp("rf.pcd")).find("ring field must be an integer"), std::string::npos)
+      << errorOf(tmp("rf.pcd"));
+}
+
 TEST(LoadCloud, BinaryCompressedOrganizedRoundTrip) {
   std::vector<Point3f> pts;
   for (int i = 0; i < 12; ++i) pts.emplace_back(0.1f * i, 0.2f, 1.0f + i);

@@ -27,15 +27,16 @@ struct SyntheticScan {
 /// `phase_deg`, at random ranges, with a share dropped and the order shuffled (an unorganized
 /// driver's output).
 SyntheticScan syntheticScan(int beams, float step_deg, float phase_deg, float dropout,
-                            std::uint32_t seed) {
+                            std::uint32_t seed, float elevation_jitter_deg = 0.0f) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> range(2.0f, 20.0f), u01(0.0f, 1.0f);
+  std::uniform_real_distribution<float> jitter(-elevation_jitter_deg, elevation_jitter_deg);
   SyntheticScan s;
   const int steps = static_cast<int>(std::lround(360.0f / step_deg));
   for (int b = 0; b < beams; ++b)
     for (int k = 0; k < steps; ++k) {
       if (u01(rng) < dropout) continue;
-      const float el = (-15.0f + 30.0f * b / (beams - 1)) * kDeg;
+      const float el = (-15.0f + 30.0f * b / (beams - 1) + jitter(rng)) * kDeg;
       const float az = (phase_deg + k * step_deg) * kDeg;
       const float r = range(rng);
       s.points.push_back(r * Point3f(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)));
@@ -76,6 +77,27 @@ TEST(OrganizeScan, RecoversBeamsAndColumnsOfAShuffledScan) {
       ASSERT_EQ(at[i].first, s.beam[i]) << "point " << i;
       ASSERT_EQ((at[i].second - s.step[i] + image.columns) % image.columns, offset) << "point " << i;
     }
+  }
+}
+
+TEST(OrganizeScan, UsesTheDriversRingNumbersWhenElevationsBlur) {
+  // 64 beams 0.48 deg apart, each return's elevation off by up to 0.3 deg (lasers off the
+  // spin axis): the elevations no longer fall into 64 rings, the driver's numbers do. They
+  // count down from the top here, as an Ouster's do.
+  const SyntheticScan s = syntheticScan(64, 0.4f, 0.0f, 0.05f, 6, 0.3f);
+  EXPECT_NE(organizeScan(CloudView{s.points}).rings, 64);
+  std::vector<std::uint16_t> numbers;
+  for (const int b : s.beam) numbers.push_back(static_cast<std::uint16_t>(100 + 2 * (63 - b)));
+  CloudView cloud{s.points};
+  cloud.rings = numbers;
+  const ScanImage image = organizeScan(cloud);
+  ASSERT_EQ(image.rings, 64);
+  ASSERT_EQ(image.columns, 900);
+  const auto at = positions(image, s.points.size());
+  const int offset = (at[0].second - s.step[0] + image.columns) % image.columns;
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    ASSERT_EQ(at[i].first, 63 - s.beam[i]) << "point " << i;
+    ASSERT_EQ((at[i].second - s.step[i] + image.columns) % image.columns, offset) << "point " << i;
   }
 }
 

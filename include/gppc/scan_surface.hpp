@@ -33,9 +33,11 @@ struct ScanImage {
 
 /// The image of a scan. An organized cloud is its own image (an Ouster-style driver's rows and
 /// columns). An unorganized cloud from a spinning LiDAR, in the LiDAR's frame (z its spin
-/// axis), is sorted into rings by elevation angle (every beam has a fixed elevation) and into
-/// columns by azimuth (the azimuth step is the median gap between returns of the fullest
-/// ring). Returns an empty image (rings == 0) when the elevations do not fall into rings.
+/// axis), is sorted into rings by its `rings` numbers when it has them (a driver's ring field),
+/// else by elevation angle (every beam has a fixed elevation; lasers mounted off the axis, as
+/// in some Velodynes, blur this at short range, so prefer the ring field), and into columns by
+/// azimuth (the azimuth step is the median gap between returns of the fullest ring). Returns an
+/// empty image (rings == 0) when the elevations do not fall into rings.
 [[nodiscard]] ScanImage organizeScan(const CloudView& cloud);
 
 /// Fills into the grid the triangles of neighbouring returns that are all kept obstacles

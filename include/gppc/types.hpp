@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -21,6 +22,9 @@ struct CloudView {
   std::span<const Point3f> points;
   int width = 0;   ///< columns of an organized cloud; 0 when unorganized
   int height = 0;  ///< rows of an organized cloud; 0 when unorganized
+  /// Per point, the beam of a spinning LiDAR that returned it (a driver's `ring` field),
+  /// numbered in elevation order, either way up; empty when not known.
+  std::span<const std::uint16_t> rings = {};
 
   [[nodiscard]] bool organized() const {
     return width > 0 && height > 1 && static_cast<std::size_t>(width) * height == points.size();
