@@ -49,7 +49,7 @@ class BodyMatcher {
   BodyMatcher& operator=(BodyMatcher&&) noexcept;
 
   /// The casualties on a grid, strongest first. Safe to call from several threads at once.
-  /// Each calling thread keeps buffers of the grid's size (about 20 bytes per cell: 30 MB for
+  /// Each calling thread keeps buffers of the grid's size (about 25 bytes per cell: 35 MB for
   /// a LiDAR's 24 m x 24 m grid) from one call to the next, so that frames reuse their pages.
   [[nodiscard]] std::vector<BodyMatch> match(const GridMap& grid) const;
   /// Score of one placement at full resolution: template t turned by `rotation` [rad] (its
