@@ -5,7 +5,9 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <thread>
+#include <unordered_map>
 
 #include <fmt/format.h>
 
@@ -620,10 +622,17 @@ std::vector<Seed> BodyMatcher::Impl::seeds(const GridMap& g) const {
                    (elongated ? 0.08f : 0.14f) / cell});
   };
   const int join = std::max(1, static_cast<int>(std::lround(config.join_radius / cell)));
-  std::vector<std::size_t> sizes;
+  // A region's key: its first cell in raster order. A group of regions (below) is one region
+  // alone exactly when the region holding the group's first cell has the group's size.
+  const auto keyOf = [&](const std::vector<Eigen::Vector2f>& cells) {
+    std::size_t key = std::numeric_limits<std::size_t>::max();
+    for (const auto& c : cells) key = std::min(key, g.index(static_cast<int>(c.x()), static_cast<int>(c.y())));
+    return key;
+  };
+  std::unordered_map<std::size_t, std::size_t> size_of_region;  // by key
   for (const auto& cells : regionsOf(g, join)) {
+    size_of_region[keyOf(cells)] = cells.size();
     if (static_cast<float>(cells.size()) < min_cells) continue;
-    sizes.push_back(cells.size());
     const float extent = extentOf(cells) * cell;
     if (extent <= config.max_blob_extent) {
       addSeed(cells);
@@ -656,7 +665,7 @@ std::vector<Seed> BodyMatcher::Impl::seeds(const GridMap& g) const {
   const int group = std::max(join + 1, static_cast<int>(std::lround(kGroupGap / cell)));
   for (const auto& cells : regionsOf(g, group)) {
     if (static_cast<float>(cells.size()) < min_cells) continue;
-    if (std::find(sizes.begin(), sizes.end(), cells.size()) != sizes.end()) continue;  // one piece
+    if (size_of_region[keyOf(cells)] == cells.size()) continue;  // one piece, searched above
     // The pieces' centroid is pulled toward the densest piece: search farther along.
     if (extentOf(cells) * cell <= kGroupExtent) addSeed(cells, 0.44f);
   }

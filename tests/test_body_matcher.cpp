@@ -263,3 +263,27 @@ TEST(TemplateBank, StaturesChooseTheBodies) {
     EXPECT_NEAR(committed.templates[i].area(), tall.templates[i].area(), 2) << tall.templates[i].name;
 }
 
+
+TEST(BodyMatcher, ABodyInPiecesIsSearchedWholeWhateverElseIsInView) {
+  // A body whose waist returned nothing lies in two pieces, searched together as a group. A
+  // flat slab elsewhere with as many cells as the two pieces together must not hide the group.
+  const Eigen::Vector2f centre(1.3f, 2.0f);
+  GridMap g = gridWithBody({1.75f, 1.0f}, standardPoses()[0], centre, 0.0f);
+  int body_cells = 0;
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      const std::size_t i = g.index(c, r);
+      const Eigen::Vector2f p = g.cellCenter(static_cast<float>(c), static_cast<float>(r));
+      if (g.occupied[i] && std::abs(p.x() - centre.x()) < 0.2f) g.occupied[i] = 0, g.max_height[i] = 0.0f;
+      body_cells += g.occupied[i];
+    }
+  // The slab: rows of 20 cells (0.4 m) at x = 3.0-3.4 m, as many cells as the body's pieces.
+  for (int k = 0; k < body_cells; ++k) {
+    const std::size_t i = g.index(150 + k % 20, 20 + k / 20);
+    g.occupied[i] = 1, g.free[i] = 0, g.max_height[i] = 0.1f;
+  }
+  const BodyMatcher matcher(makeDefaultTemplateBank(0.02f), MatchConfig{});
+  const auto found = matcher.match(g);
+  ASSERT_FALSE(found.empty());
+  EXPECT_LT((found[0].center - centre).norm(), 0.15f);
+}
