@@ -74,8 +74,8 @@ if(GPPC_BUILD_CLI)
   target_link_libraries(gppc_cli PRIVATE gppc_io CLI11::CLI11 fmt::fmt)
   include(GNUInstallDirs)
   target_compile_definitions(gppc_cli PRIVATE GPPC_VERSION="${PROJECT_VERSION}"
-    GPPC_INSTALLED_BANK="${CMAKE_INSTALL_FULL_DATADIR}/gppc/templates.txt"
-    GPPC_SOURCE_BANK="${PROJECT_SOURCE_DIR}/data/templates.txt")
+    GPPC_INSTALLED_DATA="${CMAKE_INSTALL_FULL_DATADIR}/gppc"
+    GPPC_SOURCE_DATA="${PROJECT_SOURCE_DIR}/data")
   gppc_warnings(gppc_cli)
 endif()
 

@@ -30,12 +30,15 @@ using namespace gppc;
 namespace {
 
 constexpr float kShippedBankCell = 0.02f;  // cell size of data/templates.txt [m]
+constexpr const char* kShippedBank = "templates.txt";  // the default bank's file name
 
-/// The bank shipped with gppc (data/templates.txt, made by `gppc templates`), installed or in
-/// the source tree; empty when neither is there.
-std::string shippedBank() {
-  for (const char* path : {GPPC_INSTALLED_BANK, GPPC_SOURCE_BANK})
-    if (fs::is_regular_file(path)) return path;
+/// A bank shipped with gppc, by file name: installed, else in the source tree's data/; empty
+/// when neither has it.
+std::string shippedBank(const std::string& name) {
+  for (const char* folder : {GPPC_INSTALLED_DATA, GPPC_SOURCE_DATA}) {
+    const fs::path path = fs::path(folder) / name;
+    if (fs::is_regular_file(path)) return path.string();
+  }
   return {};
 }
 
@@ -45,12 +48,10 @@ std::string shippedBank() {
 std::string resolveBank(const std::string& bank, const std::string& config_path) {
   const fs::path given(bank);
   if (given.is_absolute() || fs::exists(given)) return bank;
-  std::vector<fs::path> candidates = {fs::path(config_path).parent_path() / given};
-  for (const char* shipped : {GPPC_INSTALLED_BANK, GPPC_SOURCE_BANK})
-    candidates.push_back(fs::path(shipped).parent_path() / given);
-  for (const auto& c : candidates)
-    if (fs::is_regular_file(c)) return c.string();
-  return bank;
+  const fs::path beside = fs::path(config_path).parent_path() / given;
+  if (fs::is_regular_file(beside)) return beside.string();
+  const std::string shipped = shippedBank(bank);
+  return shipped.empty() ? bank : shipped;
 }
 
 /// The config of a YAML file (or the defaults). Without a template_bank key, the shipped bank
@@ -59,7 +60,7 @@ std::string resolveBank(const std::string& bank, const std::string& config_path)
 DetectorConfig configFrom(const std::string& path) {
   DetectorConfig config = path.empty() ? DetectorConfig{} : io::loadConfigYaml(path);
   if (config.match.template_bank.empty() && std::abs(config.grid.cell_size - kShippedBankCell) < 1e-6f)
-    config.match.template_bank = shippedBank();
+    config.match.template_bank = shippedBank(kShippedBank);
   else if (!config.match.template_bank.empty())
     config.match.template_bank = resolveBank(config.match.template_bank, path);
   return config;
