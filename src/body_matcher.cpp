@@ -8,6 +8,9 @@
 #include <limits>
 #include <thread>
 #include <unordered_map>
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
 
 #include <fmt/format.h>
 
@@ -28,6 +31,7 @@ constexpr float kNearFreePenalty = 0.2f;  // ... or within kNear of an occupied 
 constexpr float kNear = 0.04f;            // [m]
 constexpr float kGroupGap = 0.4f;         // pieces up to twice this apart are also searched as one body [m]
 constexpr float kGroupExtent = 2.3f;      // ... when together they are no longer than this [m]
+constexpr float kMaxSearchReach = 0.44f;  // farthest position searched from a seed's centre [m]
 constexpr float kSplitArea = 0.6f;        // regions larger than this [m^2] are also searched by halves
 constexpr int kClose = 2;                 // closing radius [cells]: rows of a far, grazing body are 2-3 cm apart
 constexpr float kMinKnown = 0.3f;         // known share of a template below which no more credit
@@ -67,25 +71,61 @@ struct Rotated {
   int slices = 0;
   int slice_min_cells = 1;  // occupied cells that make a slice count
   std::size_t screen_cells = 0;  // body cells of the screening sample (the first ones)
+  int lo_dc = 0, hi_dc = 0, lo_dr = 0, hi_dr = 0;  // bounding box of body and ring offsets
 };
 
-/// The grid at one resolution, as cell states and heights (kept side by side in `cells` for
-/// the matcher's inner loop: one memory access per template cell).
+/// Height of a cell that is not occupied, far from any template height: it earns no height
+/// credit, so that the matcher's inner loop needs no branch on the state.
+constexpr float kNoHeight = 1e4f;
+
+/// The grid at one resolution, as cell states and heights, and packed for the matcher's
+/// inner loop: one memory access per template cell, and no branch on the cell's state.
 struct LevelMap {
   int cols = 0, rows = 0;
   std::vector<std::uint8_t> state;
   std::vector<float> height;
   struct Packed {
-    float height;
-    std::uint8_t state;
+    float height;    // where occupied, else kNoHeight
+    float evidence;  // what a body cell here adds to the score's sum, before the height credit
+    std::uint8_t known, occupied;
   };
+  /// The packed cells, with a margin of `pad` off-grid cells on every side so that placements
+  /// near the edge need no bounds checks: cell (x, y) is cells[(y + pad) * stride + x + pad].
   std::vector<Packed> cells;
+  int pad = 0, stride = 0;
   float occluded_credit = 0.0f;  // what a body cell in the shadow of an obstacle earns
-  void pack() {
-    cells.resize(state.size());
-    for (std::size_t i = 0; i < state.size(); ++i) cells[i] = {height[i], state[i]};
-  }
+  void pack(int margin);
 };
+
+/// max(v, 0) without a branch: compilers turn std::max into a jump here, which the mixed cells
+/// of a placement mispredict (about a third of the matcher's time on this machine).
+inline float positivePart(float v) {
+#if defined(__SSE__)
+  return _mm_cvtss_f32(_mm_max_ss(_mm_set_ss(v), _mm_setzero_ps()));
+#else
+  return v > 0.0f ? v : 0.0f;
+#endif
+}
+
+/// A cell off the grid: unknown.
+constexpr LevelMap::Packed kOffGrid{kNoHeight, 0.0f, 0, 0};
+
+void LevelMap::pack(int margin) {
+  // By state: kUnknown, kOccupied, kFree, kNearFree, kOccluded (see placementScore()).
+  const float evidence[] = {0.0f, kOccupiedBase, -kFreePenalty, -kNearFreePenalty, occluded_credit};
+  pad = margin;
+  stride = cols + 2 * pad;
+  cells.assign(static_cast<std::size_t>(stride) * (rows + 2 * pad), kOffGrid);
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < cols; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * cols + x;
+      const std::uint8_t st = state[i];
+      const bool occupied = st == kOccupied;
+      cells[static_cast<std::size_t>(y + pad) * stride + x + pad] = {
+          occupied ? height[i] : kNoHeight, evidence[st],
+          static_cast<std::uint8_t>(st != kUnknown && st != kOccluded), static_cast<std::uint8_t>(occupied)};
+    }
+}
 
 /// Buffers of the whole-grid passes, kept between calls on one thread. A LiDAR's grid has over
 /// a million cells, and fresh pages for every frame cost more than the passes themselves (page
@@ -154,6 +194,12 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
       ordered.push_back(out.body[i]);
   out.screen_cells = (out.body.size() + kScreenStride - 1) / kScreenStride;
   out.body = std::move(ordered);
+  const auto extend = [&out](int dc, int dr) {
+    out.lo_dc = std::min(out.lo_dc, dc), out.hi_dc = std::max(out.hi_dc, dc);
+    out.lo_dr = std::min(out.lo_dr, dr), out.hi_dr = std::max(out.hi_dr, dr);
+  };
+  for (const BodyCell& b : out.body) extend(b.dc, b.dr);
+  for (const RingCell& r : out.ring) extend(r.dc, r.dr);
   return out;
 }
 
@@ -212,8 +258,9 @@ float reliefOf(const std::array<float, kMaxSlices>& top, const std::array<int, k
 ///
 /// Pruning is exact: with `rem` body cells left, boundOf() bounds the final score over every way
 /// the rest could turn out (see there), and the factor is at most 1.
-float placementScore(const LevelMap& m, const Rotated& t, int col, int row, float prune_below,
-                     float screen_below = -1.0f) {
+template <bool kInside>
+float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, float prune_below,
+                       float screen_below) {
   const float n = static_cast<float>(t.body.size());
   // The normaliser of a sum over `known` known body cells (see above).
   const float min_known = kMinKnown * n;
@@ -227,36 +274,30 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
     const auto at = [&](float x) { return (s + x + occluded_credit * (rem - x)) / normFor(kn + x); };
     return std::max({at(0.0f), at(std::clamp(min_known - kn, 0.0f, rem)), at(rem)});
   };
+  // Inside the grid (the placement's bounding box checked once by the caller) a cell is read
+  // without bounds checks.
+  const LevelMap::Packed* cells = m.cells.data();
+  const std::ptrdiff_t stride = m.stride;
+  const std::ptrdiff_t origin = (row + m.pad) * stride + col + m.pad;
+  const auto cellAt = [&](int dc, int dr) -> const LevelMap::Packed& {
+    if constexpr (kInside) {
+      return cells[origin + dr * stride + dc];
+    } else {
+      const int x = col + dc, y = row + dr;
+      if (x < 0 || y < 0 || x >= m.cols || y >= m.rows) return kOffGrid;
+      return cells[origin + dr * stride + dc];
+    }
+  };
+  // 1. The sum and the known cells, branch-free: a cell's evidence by state is packed, and a
+  //    cell that is not occupied has a height that earns no credit.
   float sum = 0.0f;
-  float sh = 0, sH = 0, shh = 0, sHH = 0, shH = 0;
-  int occupied = 0, known = 0;
+  int known = 0, occupied = 0;
   std::size_t k = 0;
-  std::array<float, kMaxSlices> slice_top{};
-  std::array<int, kMaxSlices> slice_cells{};
   for (const BodyCell& b : t.body) {
-    const int x = col + b.dc, y = row + b.dr;
-    std::uint8_t st = kUnknown;
-    float h = 0.0f;
-    if (x >= 0 && y >= 0 && x < m.cols && y < m.rows) {
-      const auto& cell = m.cells[static_cast<std::size_t>(y) * m.cols + x];
-      st = cell.state;
-      h = cell.height;
-    }
-    if (st == kOccupied) {
-      sum += kOccupiedBase +
-             kHeightWeight * std::max(0.0f, 1.0f - std::abs(h - b.h) * (1.0f / kHeightTolerance));
-      ++occupied;
-      sh += b.h, sH += h, shh += b.h * b.h, sHH += h * h, shH += b.h * h;
-      slice_top[b.slice] = std::max(slice_top[b.slice], h);
-      ++slice_cells[b.slice];
-    } else if (st == kFree) {
-      sum -= kFreePenalty;
-    } else if (st == kNearFree) {
-      sum -= kNearFreePenalty;
-    } else if (st == kOccluded) {
-      sum += occluded_credit;
-    }
-    known += st != kUnknown && st != kOccluded;
+    const LevelMap::Packed& c = cellAt(b.dc, b.dr);
+    sum += c.evidence + kHeightWeight * positivePart(1.0f - std::abs(c.height - b.h) * (1.0f / kHeightTolerance));
+    known += c.known;
+    occupied += c.occupied;
     if (++k == t.screen_cells && screen_below > 0.0f) {
       // The sample's score, as if the rest of the body looked the same.
       const float f = n / static_cast<float>(k);
@@ -270,13 +311,23 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
   const float norm = normFor(static_cast<float>(known));
   std::size_t j = 0;
   for (const RingCell& r : t.ring) {
-    const int x = col + r.dc, y = row + r.dr;
-    if (x >= 0 && y >= 0 && x < m.cols && y < m.rows &&
-        m.cells[static_cast<std::size_t>(y) * m.cols + x].state == kOccupied)
-      sum -= kRingPenalty;
+    if (cellAt(r.dc, r.dr).occupied) sum -= kRingPenalty;
     if ((++j & 63) == 0 && prune_below > 0.0f && sum < prune_below * norm) return -1.0f;
   }
   if (sum <= 0.0f || occupied < 3) return 0.0f;
+  // 2. The shape factor, from the occupied cells (a second pass: most placements do not get
+  //    this far). A cell that is not occupied adds zeros.
+  float sh = 0, sH = 0, shh = 0, sHH = 0, shH = 0;
+  std::array<float, kMaxSlices> slice_top{};
+  std::array<int, kMaxSlices> slice_cells{};
+  for (const BodyCell& b : t.body) {
+    const LevelMap::Packed& c = cellAt(b.dc, b.dr);
+    const float w = c.occupied;
+    const float h = w * c.height, bh = w * b.h;
+    sh += bh, sH += h, shh += bh * b.h, sHH += h * h, shH += bh * h;
+    slice_top[b.slice] = std::max(slice_top[b.slice], h);
+    slice_cells[b.slice] += c.occupied;
+  }
   const double o = occupied;
   const double cov = shH / o - (sh / o) * (sH / o);
   const double var_h = shh / o - (sh / o) * (sh / o);
@@ -287,6 +338,14 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
   const float relief = reliefOf(slice_top, slice_cells, t.slices, t.slice_min_cells);
   const float factor = (1.0f - kProfileWeight - kReliefWeight) + kProfileWeight * profile + kReliefWeight * relief;
   return factor * sum / norm;
+}
+
+float placementScore(const LevelMap& m, const Rotated& t, int col, int row, float prune_below,
+                     float screen_below = -1.0f) {
+  const bool inside = col + t.lo_dc >= -m.pad && row + t.lo_dr >= -m.pad &&
+                      col + t.hi_dc < m.cols + m.pad && row + t.hi_dr < m.rows + m.pad;
+  return inside ? placementScoreAt<true>(m, t, col, row, prune_below, screen_below)
+                : placementScoreAt<false>(m, t, col, row, prune_below, screen_below);
 }
 
 /// Box max filter of radius r over a byte image into `out`: separable, with running counts so
@@ -375,7 +434,7 @@ void markOccluded(LevelMap& m, const GridMap& g) {
 
 /// Full-resolution level: occupancy closed over gaps of kClose cells (sparse sensor rows), the
 /// filled cells taking the highest neighbouring height.
-void fineLevel(const GridMap& g, float occluded_credit, LevelMap& m) {
+void fineLevel(const GridMap& g, float occluded_credit, int margin, LevelMap& m) {
   m.cols = g.cols, m.rows = g.rows;
   Scratch& s = scratch();
   dilateInto(g.occupied, g.cols, g.rows, kClose, s.dilated);
@@ -402,12 +461,13 @@ void fineLevel(const GridMap& g, float occluded_credit, LevelMap& m) {
   markNearFree(m, std::max(1, static_cast<int>(std::lround(kNear / g.cell_size))));
   m.occluded_credit = occluded_credit;
   if (occluded_credit > 0.0f) markOccluded(m, g);
-  m.pack();
+  m.pack(margin);
 }
 
 /// Half resolution: a cell is occupied when any of its four is, free when none is occupied
 /// and at least two are free.
 void coarseLevel(const LevelMap& f, LevelMap& m) {
+  const int margin = f.pad / 2 + 1;
   m.cols = (f.cols + 1) / 2, m.rows = (f.rows + 1) / 2;
   m.state.assign(static_cast<std::size_t>(m.cols) * m.rows, kUnknown);
   m.height.assign(m.state.size(), 0.0f);
@@ -431,7 +491,7 @@ void coarseLevel(const LevelMap& f, LevelMap& m) {
     }
   markNearFree(m, 1);
   m.occluded_credit = f.occluded_credit;
-  m.pack();
+  m.pack(margin);
 }
 
 struct Seed {
@@ -518,6 +578,11 @@ struct BodyMatcher::Impl {
 
   [[nodiscard]] float theta(int a) const { return 2.0f * kPi * static_cast<float>(a) / angles; }
   [[nodiscard]] int wrap(int a) const { return ((a % angles) + angles) % angles; }
+  /// Off-grid cells around the fine level that the placements around a seed can reach: the
+  /// farthest search offset (seeds() and searchSeed()), a template's reach and its ring.
+  [[nodiscard]] int margin(float cell) const {
+    return static_cast<int>(std::ceil(max_template_reach + (kRingWidth + kMaxSearchReach) / cell)) + 8;
+  }
 
   std::vector<Seed> seeds(const GridMap& g) const;
   std::vector<BodyMatch> searchSeed(const LevelMap& fine_map, const LevelMap& coarse_map,
@@ -667,7 +732,7 @@ std::vector<Seed> BodyMatcher::Impl::seeds(const GridMap& g) const {
     if (static_cast<float>(cells.size()) < min_cells) continue;
     if (size_of_region[keyOf(cells)] == cells.size()) continue;  // one piece, searched above
     // The pieces' centroid is pulled toward the densest piece: search farther along.
-    if (extentOf(cells) * cell <= kGroupExtent) addSeed(cells, 0.44f);
+    if (extentOf(cells) * cell <= kGroupExtent) addSeed(cells, kMaxSearchReach);
   }
   return out;
 }
@@ -792,7 +857,7 @@ std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
   thread_local LevelMap fine_buffer, coarse_buffer;
   LevelMap& fine_map = fine_buffer;
   LevelMap& coarse_map = coarse_buffer;
-  fineLevel(grid, impl_->config.occluded_credit, fine_map);
+  fineLevel(grid, impl_->config.occluded_credit, impl_->margin(grid.cell_size), fine_map);
   coarseLevel(fine_map, coarse_map);
   const std::vector<Seed> seeds = impl_->seeds(grid);
 
@@ -830,7 +895,7 @@ std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
 
 float BodyMatcher::scoreAt(const GridMap& grid, int t, float rotation, float col, float row) const {
   LevelMap fine_map;
-  fineLevel(grid, impl_->config.occluded_credit, fine_map);
+  fineLevel(grid, impl_->config.occluded_credit, impl_->margin(grid.cell_size), fine_map);
   const int a = impl_->wrap(static_cast<int>(std::lround(rotation / (2.0f * kPi) * impl_->angles)));
   return placementScore(fine_map, impl_->fine.at(t).at(a), static_cast<int>(std::lround(col)),
                         static_cast<int>(std::lround(row)), -1e9f);
