@@ -292,17 +292,27 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
   //    cell that is not occupied has a height that earns no credit.
   float sum = 0.0f;
   int known = 0, occupied = 0;
+  // In runs between the checks (the screen at t.screen_cells, the bound every 64 cells), so that
+  // the inner loop carries no tests.
+  const BodyCell* body = t.body.data();
+  const std::size_t cells_total = t.body.size();
+  const bool screening = screen_below > 0.0f;
   std::size_t k = 0;
-  for (const BodyCell& b : t.body) {
-    const LevelMap::Packed& c = cellAt(b.dc, b.dr);
-    sum += c.evidence + kHeightWeight * positivePart(1.0f - std::abs(c.height - b.h) * (1.0f / kHeightTolerance));
-    known += c.known;
-    occupied += c.occupied;
-    if (++k == t.screen_cells && screen_below > 0.0f) {
+  while (k < cells_total) {
+    std::size_t stop = std::min(cells_total, (k | 63) + 1);
+    const bool screen_now = screening && k < t.screen_cells && t.screen_cells <= stop;
+    if (screen_now) stop = t.screen_cells;
+    for (; k < stop; ++k) {
+      const BodyCell& b = body[k];
+      const LevelMap::Packed& c = cellAt(b.dc, b.dr);
+      sum += c.evidence + kHeightWeight * positivePart(1.0f - std::abs(c.height - b.h) * (1.0f / kHeightTolerance));
+      known += c.known;
+      occupied += c.occupied;
+    }
+    if (screen_now) {
       // The sample's score, as if the rest of the body looked the same.
       const float f = n / static_cast<float>(k);
-      if (f * sum / normFor(f * static_cast<float>(known)) < screen_below)
-        return -1.0f;
+      if (f * sum / normFor(f * static_cast<float>(known)) < screen_below) return -1.0f;
     }
     if ((k & 63) == 0 && boundOf(sum, static_cast<float>(known), n - static_cast<float>(k)) < prune_below)
       return -1.0f;
