@@ -46,6 +46,7 @@ constexpr float kFlatRelief = 0.004f;     // spread of slice tops of an extruded
 constexpr float kBodyRelief = 0.012f;     // ... and the spread from which a shape counts as a body [m]
 constexpr int kMaxSlices = 32;
 constexpr int kScreenStride = 8;          // placements are screened on 1 body cell in 8
+constexpr int kRingSampleStride = 4;      // ... and bounded with 1 ring cell in 4
 // A placement whose sample scores under this share of the bar is dropped. An approximation
 // (the sample is an estimate): on 127 scenes (seed 5000 and real) it changes no detection.
 constexpr float kCoarseScreen = 0.8f;
@@ -71,6 +72,7 @@ struct Rotated {
   int slices = 0;
   int slice_min_cells = 1;  // occupied cells that make a slice count
   std::size_t screen_cells = 0;  // body cells of the screening sample (the first ones)
+  std::size_t ring_screen_cells = 0;  // ring cells of the sample (the first ones)
   int lo_dc = 0, hi_dc = 0, lo_dr = 0, hi_dr = 0;  // bounding box of body and ring offsets
 };
 
@@ -194,6 +196,13 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
       ordered.push_back(out.body[i]);
   out.screen_cells = (out.body.size() + kScreenStride - 1) / kScreenStride;
   out.body = std::move(ordered);
+  std::vector<RingCell> ring_ordered;
+  ring_ordered.reserve(out.ring.size());
+  for (int phase = 0; phase < kRingSampleStride; ++phase)
+    for (std::size_t i = static_cast<std::size_t>(phase); i < out.ring.size(); i += kRingSampleStride)
+      ring_ordered.push_back(out.ring[i]);
+  out.ring_screen_cells = (out.ring.size() + kRingSampleStride - 1) / kRingSampleStride;
+  out.ring = std::move(ring_ordered);
   const auto extend = [&out](int dc, int dr) {
     out.lo_dc = std::min(out.lo_dc, dc), out.hi_dc = std::max(out.hi_dc, dc);
     out.lo_dr = std::min(out.lo_dr, dr), out.hi_dr = std::max(out.hi_dr, dr);
@@ -257,7 +266,8 @@ float reliefOf(const std::array<float, kMaxSlices>& top, const std::array<int, k
 /// real-fallen-dev clouds).
 ///
 /// Pruning is exact: with `rem` body cells left, boundOf() bounds the final score over every way
-/// the rest could turn out (see there), and the factor is at most 1.
+/// the rest could turn out (see there), less the ring's penalty once counted, and the factor is
+/// at most 1. (The screen is not exact: see kCoarseScreen.)
 template <bool kInside>
 float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, float prune_below,
                        float screen_below) {
@@ -292,11 +302,23 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
   //    cell that is not occupied has a height that earns no credit.
   float sum = 0.0f;
   int known = 0, occupied = 0;
+  // Occupied ring cells cost kRingPenalty each, whatever the body cells turn out to be: once a
+  // placement passes the screen, those of the ring's sample are counted and the bound subtracts
+  // their cost (the rest can only add to it). A placement off a body's axis has parts of the body
+  // in its ring, and is pruned there and then.
+  const auto ringPenalty = [&](std::size_t from, std::size_t to) {
+    int occupied_ring = 0;
+    for (std::size_t i = from; i < to; ++i) occupied_ring += cellAt(t.ring[i].dc, t.ring[i].dr).occupied;
+    return kRingPenalty * static_cast<float>(occupied_ring);
+  };
+  float ring = 0.0f;
+  bool ring_counted = false;
   // In runs between the checks (the screen at t.screen_cells, the bound every 64 cells), so that
   // the inner loop carries no tests.
   const BodyCell* body = t.body.data();
   const std::size_t cells_total = t.body.size();
   const bool screening = screen_below > 0.0f;
+  const std::size_t ring_from = screening ? t.screen_cells : 0;
   std::size_t k = 0;
   while (k < cells_total) {
     std::size_t stop = std::min(cells_total, (k | 63) + 1);
@@ -314,16 +336,15 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
       const float f = n / static_cast<float>(k);
       if (f * sum / normFor(f * static_cast<float>(known)) < screen_below) return -1.0f;
     }
-    if ((k & 63) == 0 && boundOf(sum, static_cast<float>(known), n - static_cast<float>(k)) < prune_below)
+    if (!ring_counted && k >= ring_from) ring = ringPenalty(0, t.ring_screen_cells), ring_counted = true;
+    if ((ring_counted || (k & 63) == 0) &&
+        boundOf(sum - ring, static_cast<float>(known), n - static_cast<float>(k)) < prune_below)
       return -1.0f;
   }
-  // Ring cells only lower the sum: stop once it is below the bar.
+  if (!ring_counted) ring = ringPenalty(0, t.ring_screen_cells);
+  sum -= ring + ringPenalty(t.ring_screen_cells, t.ring.size());
   const float norm = normFor(static_cast<float>(known));
-  std::size_t j = 0;
-  for (const RingCell& r : t.ring) {
-    if (cellAt(r.dc, r.dr).occupied) sum -= kRingPenalty;
-    if ((++j & 63) == 0 && prune_below > 0.0f && sum < prune_below * norm) return -1.0f;
-  }
+  if (prune_below > 0.0f && sum < prune_below * norm) return -1.0f;
   if (sum <= 0.0f || occupied < 3) return 0.0f;
   // 2. The shape factor, from the occupied cells (a second pass: most placements do not get
   //    this far). A cell that is not occupied adds zeros.
