@@ -287,3 +287,42 @@ TEST(BodyMatcher, ABodyInPiecesIsSearchedWholeWhateverElseIsInView) {
   ASSERT_FALSE(found.empty());
   EXPECT_LT((found[0].center - centre).norm(), 0.15f);
 }
+
+TEST(BodyMatcher, CellsOffTheGridAreUnknown) {
+  // A body cut by the grid's left edge, and the same grid extended by unknown cells: the
+  // matcher reads the cells beyond an edge as unknown, both within the margin its level maps
+  // keep around the grid and, for placements farther out, beyond it.
+  const TemplateBank bank = makeDefaultTemplateBank(0.02f, std::vector<float>{1.85f});
+  const BodyMatcher matcher(bank, MatchConfig{});
+  const Eigen::Vector2f centre(0.5f, 2.0f);  // 0.4 m of the 1.85 m body lies off the grid
+  const GridMap cut = gridWithBody({1.85f, 1.0f}, standardPoses()[0], centre, 0.0f);
+  constexpr int kExtra = 150;  // 3 m of unknown floor
+  GridMap wide = cut;
+  wide.cols = cut.cols + kExtra;
+  wide.origin_u = cut.origin_u - kExtra * cut.cell_size;
+  const std::size_t cells = static_cast<std::size_t>(wide.cols) * wide.rows;
+  wide.occupied.assign(cells, 0), wide.free.assign(cells, 0), wide.max_height.assign(cells, 0.0f);
+  for (int r = 0; r < cut.rows; ++r)
+    for (int c = 0; c < cut.cols; ++c) {
+      wide.occupied[wide.index(c + kExtra, r)] = cut.occupied[cut.index(c, r)];
+      wide.free[wide.index(c + kExtra, r)] = cut.free[cut.index(c, r)];
+      wide.max_height[wide.index(c + kExtra, r)] = cut.max_height[cut.index(c, r)];
+    }
+  const auto in_cut = matcher.match(cut), in_wide = matcher.match(wide);
+  ASSERT_EQ(in_cut.size(), 1u);
+  ASSERT_EQ(in_wide.size(), 1u);
+  EXPECT_LT((in_cut[0].center - in_wide[0].center).norm(), 0.03f);
+  EXPECT_NEAR(in_cut[0].score, in_wide[0].score, 0.01f);
+  EXPECT_LT((in_cut[0].center - centre).norm(), 0.25f);
+  // Placements whose centre lies off the grid, where the template's end overlaps the body:
+  // within the margin (-10, -20) and beyond it (-40, where the placement reads cells off the
+  // margin one by one, and nothing of the body is under enough of it to score). The closing of
+  // sparse rows (the full-resolution level) erodes as if beyond the edge were occupied, which
+  // moves these scores by a few 1e-4.
+  const float row = std::round(cut.toCell(centre).y());
+  for (const int col : {-10, -20, -40}) {
+    const float score = matcher.scoreAt(cut, 0, 0.0f, float(col), row);
+    EXPECT_NEAR(score, matcher.scoreAt(wide, 0, 0.0f, float(col + kExtra), row), 2e-3f) << "col " << col;
+    if (col > -40) EXPECT_GT(score, 0.02f) << "col " << col;
+  }
+}
