@@ -61,13 +61,13 @@ enum : std::uint8_t { kUnknown = 0, kOccupied = 1, kFree = 2, kNearFree = 3, kOc
 struct BodyCell {
   std::int16_t dc, dr;
   float h;
-  std::uint8_t slice;  // index of the kSliceLength slice along the template's long axis
 };
 struct RingCell {
   std::int16_t dc, dr;
 };
 struct Rotated {
   std::vector<BodyCell> body;
+  std::vector<std::uint8_t> slice;  // of each body cell: its kSliceLength slice along the long axis
   std::vector<RingCell> ring;
   int slices = 0;
   int slice_min_cells = 1;  // occupied cells that make a slice count
@@ -182,7 +182,8 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
     for (int dc = -R; dc <= R; ++dc) {
       const std::size_t i = static_cast<std::size_t>(dr + R) * side + (dc + R);
       if (body[i]) {
-        out.body.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr), canvas[i], slice[i]});
+        out.body.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr), canvas[i]});
+        out.slice.push_back(slice[i]);
         out.slices = std::max(out.slices, slice[i] + 1);
       } else if (near[i]) {
         out.ring.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr)});
@@ -190,12 +191,14 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
     }
   // Every kScreenStride-th cell first: a sample spread over the whole body, for screening.
   std::vector<BodyCell> ordered;
+  std::vector<std::uint8_t> ordered_slice;
   ordered.reserve(out.body.size());
   for (int phase = 0; phase < kScreenStride; ++phase)
     for (std::size_t i = static_cast<std::size_t>(phase); i < out.body.size(); i += kScreenStride)
-      ordered.push_back(out.body[i]);
+      ordered.push_back(out.body[i]), ordered_slice.push_back(out.slice[i]);
   out.screen_cells = (out.body.size() + kScreenStride - 1) / kScreenStride;
   out.body = std::move(ordered);
+  out.slice = std::move(ordered_slice);
   std::vector<RingCell> ring_ordered;
   ring_ordered.reserve(out.ring.size());
   for (int phase = 0; phase < kRingSampleStride; ++phase)
@@ -301,7 +304,7 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
   // 1. The sum and the known cells, branch-free: a cell's evidence by state is packed, and a
   //    cell that is not occupied has a height that earns no credit.
   float sum = 0.0f;
-  int known = 0, occupied = 0;
+  int known = 0;
   // Occupied ring cells cost kRingPenalty each, whatever the body cells turn out to be: once a
   // placement passes the screen, those of the ring's sample are counted and the bound subtracts
   // their cost (the rest can only add to it). A placement off a body's axis has parts of the body
@@ -329,7 +332,6 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
       const LevelMap::Packed& c = cellAt(b.dc, b.dr);
       sum += c.evidence + kHeightWeight * positivePart(1.0f - std::abs(c.height - b.h) * (1.0f / kHeightTolerance));
       known += c.known;
-      occupied += c.occupied;
     }
     if (screen_now) {
       // The sample's score, as if the rest of the body looked the same.
@@ -345,20 +347,24 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
   sum -= ring + ringPenalty(t.ring_screen_cells, t.ring.size());
   const float norm = normFor(static_cast<float>(known));
   if (prune_below > 0.0f && sum < prune_below * norm) return -1.0f;
-  if (sum <= 0.0f || occupied < 3) return 0.0f;
+  if (sum <= 0.0f) return 0.0f;
   // 2. The shape factor, from the occupied cells (a second pass: most placements do not get
   //    this far). A cell that is not occupied adds zeros.
   float sh = 0, sH = 0, shh = 0, sHH = 0, shH = 0;
+  int occupied = 0;
   std::array<float, kMaxSlices> slice_top{};
   std::array<int, kMaxSlices> slice_cells{};
-  for (const BodyCell& b : t.body) {
+  for (std::size_t i = 0; i < cells_total; ++i) {
+    const BodyCell& b = body[i];
     const LevelMap::Packed& c = cellAt(b.dc, b.dr);
     const float w = c.occupied;
     const float h = w * c.height, bh = w * b.h;
     sh += bh, sH += h, shh += bh * b.h, sHH += h * h, shH += bh * h;
-    slice_top[b.slice] = std::max(slice_top[b.slice], h);
-    slice_cells[b.slice] += c.occupied;
+    slice_top[t.slice[i]] = std::max(slice_top[t.slice[i]], h);
+    slice_cells[t.slice[i]] += c.occupied;
+    occupied += c.occupied;
   }
+  if (occupied < 3) return 0.0f;
   const double o = occupied;
   const double cov = shH / o - (sh / o) * (sH / o);
   const double var_h = shh / o - (sh / o) * (sh / o);
