@@ -788,9 +788,12 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   const float ca = std::cos(seed.axis), sa = std::sin(seed.axis);
   const int half_span = static_cast<int>(std::lround(25.0f / (360.0f / angles)));
 
-  // Exact bound: a body cell earns at most 1, so a template whose reach around the searched
-  // positions holds fewer occupied cells than score_threshold * (its body cells) cannot be
-  // reported. Distances of the occupied cells from the seed, sorted, give those counts.
+  // A body cell earns at most 1, so a template whose reach around the searched positions holds
+  // fewer occupied cells than score_threshold * (its body cells) scores under the threshold
+  // wherever it is seen in full, and is skipped. Not exact: one seen in part is normalised by
+  // its known cells (down to kMinKnown of them) and, with occluded_credit, earns more; it is
+  // one of the approximations measured with the others (see the README). Distances of the
+  // occupied cells from the seed, sorted, give those counts.
   const float search_reach = std::max(seed.along, seed.across) + 3.0f;
   const float max_reach = search_reach + max_template_reach;
   std::vector<float> distances;
