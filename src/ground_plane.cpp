@@ -131,17 +131,13 @@ std::vector<Point3f> subsampleFinite(std::span<const Point3f> points, int target
   const std::size_t phase = step > 1 ? rng.below(static_cast<std::uint32_t>(step)) : 0;
   std::vector<Point3f> sample;
   sample.reserve(n / step + 1);
-  valid_count = 0;
-  // Every step-th index from phase (a running index: a modulo per point costs more than the
-  // rest of the pass).
-  std::size_t next = phase;
-  for (std::size_t i = 0; i < n; ++i) {
-    const bool take = i == next;
-    if (take) next += step;
-    if (!isFinite(points[i])) continue;
-    ++valid_count;
-    if (take) sample.push_back(points[i]);
-  }
+  // Two passes: the count over every point without a branch (x * 0 is 0 exactly when x is
+  // finite), then the sample's indices only.
+  int valid = 0;
+  for (const Point3f& p : points) valid += (p.x() * 0.0f + p.y() * 0.0f + p.z() * 0.0f) == 0.0f;
+  valid_count = valid;
+  for (std::size_t i = phase; i < n; i += step)
+    if (isFinite(points[i])) sample.push_back(points[i]);
   return sample;
 }
 
@@ -176,16 +172,19 @@ std::vector<Point3f> upFacingPoints(const std::vector<Point3f>& sample, float vo
       Eigen::Vector3f mean = Eigen::Vector3f::Zero();
       for (std::size_t e = begin; e < end; ++e) mean += sample[entries[e].index];
       mean /= static_cast<float>(end - begin);
-      Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
       for (std::size_t e = begin; e < end; ++e) {
-        const Eigen::Vector3f q = sample[entries[e].index] - mean;
+        const Eigen::Vector3d q = (sample[entries[e].index] - mean).cast<double>();
         cov += q * q.transpose();
       }
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> solver(cov);
-      const Eigen::Vector3f ev = solver.eigenvalues();
+      // The closed-form 3x3 solution (as PCL's normal estimation uses), in double: the iterative
+      // solver took most of the ground stage's time on a VGA frame (about 4 us per voxel).
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+      solver.computeDirect(cov);
+      const Eigen::Vector3d ev = solver.eigenvalues();
       // A surface patch: spread in two directions, thin in the third.
-      const bool surface = ev(1) > 0.05f * ev(2) && ev(0) < 0.1f * ev(1);
-      if (surface && std::abs(solver.eigenvectors().col(0).dot(up)) >= min_cos)
+      const bool surface = ev(1) > 0.05 * ev(2) && ev(0) < 0.1 * ev(1);
+      if (surface && std::abs(solver.eigenvectors().col(0).cast<float>().dot(up)) >= min_cos)
         for (std::size_t e = begin; e < end; ++e) selected.push_back(sample[entries[e].index]);
     }
     begin = end;

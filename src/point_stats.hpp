@@ -2,6 +2,8 @@
 // plane fits and the region shapes share it.
 #pragma once
 
+#include <array>
+
 #include <Eigen/Core>
 #include <utility>
 
@@ -18,11 +20,19 @@ auto meanAndScatter(const Range& points) {
   std::size_t n = 0;
   for (const auto& p : points) mean += p.template cast<double>(), ++n;
   mean /= static_cast<double>(n);
-  Mat scatter = Mat::Zero();
+  // The upper triangle only, one running sum per entry (the same sums, in the same order, as
+  // adding q q^T: the ground stage refits planes on 20,000 points several times per frame).
+  std::array<double, D*(D + 1) / 2> sums{};
   for (const auto& p : points) {
     const Vec q = p.template cast<double>() - mean;
-    scatter += q * q.transpose();
+    int k = 0;
+    for (int i = 0; i < D; ++i)
+      for (int j = i; j < D; ++j) sums[k++] += q(i) * q(j);
   }
+  Mat scatter;
+  int k = 0;
+  for (int i = 0; i < D; ++i)
+    for (int j = i; j < D; ++j) scatter(i, j) = scatter(j, i) = sums[k++];
   return std::pair<Vec, Mat>{mean, scatter};
 }
 
