@@ -43,8 +43,11 @@ DetectionResult Detector::detect(const CloudView& cloud) const {
   }
 
   t = Clock::now();
-  const ProjectionResult projection = projectAboveGround(
-      cloud, result.ground.plane, config_.ground, config_.projection, config_.grid.max_range);
+  // This thread's buffers, reused from frame to frame (see projectAboveGround).
+  thread_local ProjectionResult projection_buffer;
+  ProjectionResult& projection = projection_buffer;
+  projectAboveGround(cloud, result.ground.plane, config_.ground, config_.projection,
+                     config_.grid.max_range, projection);
   result.ground_inliers = projection.ground_inliers;
   result.frame = projection.frame;
   result.timing_ms.project = msSince(t);

@@ -30,7 +30,16 @@ ProjectionResult projectAboveGround(const CloudView& cloud, const Plane& plane,
                                     const GroundConfig& ground,
                                     const ProjectionConfig& projection, float max_range) {
   ProjectionResult result;
+  projectAboveGround(cloud, plane, ground, projection, max_range, result);
+  return result;
+}
+
+void projectAboveGround(const CloudView& cloud, const Plane& plane, const GroundConfig& ground,
+                        const ProjectionConfig& projection, float max_range, ProjectionResult& result) {
   result.frame = GroundFrame::fromPlane(plane);
+  result.above.clear();
+  result.floor.clear();
+  result.ground_inliers = result.below = result.out_of_band = 0;
   const GroundFrame& f = result.frame;
   const float max_range2 = max_range * max_range;
   result.above.reserve(cloud.points.size() / 8);
@@ -58,7 +67,6 @@ ProjectionResult projectAboveGround(const CloudView& cloud, const Plane& plane,
       ++result.out_of_band;
     }
   }
-  return result;
 }
 
 }  // namespace gppc

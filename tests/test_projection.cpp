@@ -68,3 +68,33 @@ TEST(ProjectAboveGround, BandGrowsWithRangeForNoisyDepth) {
   EXPECT_EQ(r.above.size(), 1u);  // near: an obstacle; far: floor noise
   EXPECT_EQ(r.ground_inliers, 1);
 }
+
+TEST(ProjectAboveGround, AReusedResultHoldsOnlyTheLastCloud) {
+  // A robot's loop passes the same result every frame: nothing of the previous frame stays.
+  const Plane floor{Eigen::Vector3f(0, -1, 0), 1.0f};
+  GroundConfig ground;
+  ground.noise_growth = 0.0f;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> x(-2.0f, 2.0f), y(0.2f, 1.3f), z(0.5f, 5.0f);
+  const auto cloudOf = [&](int n) {
+    std::vector<Point3f> c;
+    for (int i = 0; i < n; ++i) c.emplace_back(x(rng), y(rng), z(rng));
+    return c;
+  };
+  const std::vector<Point3f> big = cloudOf(5000), small = cloudOf(300);
+  ProjectionResult reused;
+  projectAboveGround({big}, floor, ground, ProjectionConfig{}, 10.0f, reused);
+  projectAboveGround({small}, floor, ground, ProjectionConfig{}, 10.0f, reused);
+  const ProjectionResult fresh = projectAboveGround({small}, floor, ground, ProjectionConfig{}, 10.0f);
+  ASSERT_GT(fresh.above.size(), 10u);
+  ASSERT_GT(fresh.floor.size(), 5u);
+  ASSERT_EQ(reused.above.size(), fresh.above.size());
+  ASSERT_EQ(reused.floor.size(), fresh.floor.size());
+  for (std::size_t i = 0; i < fresh.above.size(); ++i) {
+    EXPECT_EQ(reused.above[i].u, fresh.above[i].u);
+    EXPECT_EQ(reused.above[i].h, fresh.above[i].h);
+  }
+  EXPECT_EQ(reused.ground_inliers, fresh.ground_inliers);
+  EXPECT_EQ(reused.below, fresh.below);
+  EXPECT_EQ(reused.out_of_band, fresh.out_of_band);
+}

@@ -61,4 +61,10 @@ struct ProjectionResult {
                                                   const ProjectionConfig& projection,
                                                   float max_range);
 
+/// The same, into `out`, whose vectors keep their capacity: a loop that passes the same
+/// result every frame allocates nothing once the frames stop growing (Detector does so, one
+/// per thread). Fresh megabytes per VGA frame cost more in page faults than the pass itself.
+void projectAboveGround(const CloudView& cloud, const Plane& plane, const GroundConfig& ground,
+                        const ProjectionConfig& projection, float max_range, ProjectionResult& out);
+
 }  // namespace gppc
