@@ -142,7 +142,7 @@ void BM_gppc_stage(benchmark::State& state, const std::string& name, int stage) 
     GridMap g = buildGridMap(projection, config.grid);
     if (config.scan.fill_surface)
       g = fillScanSurface(std::move(g), in.view(), organizeScan(in.view()), ground.plane,
-                          config.ground, config.projection, config.scan);
+                          config.ground, config.projection, config.scan, config.grid.max_range);
     return g;
   };
   const auto grid = gridOf();

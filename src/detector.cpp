@@ -58,7 +58,8 @@ DetectionResult Detector::detect(const CloudView& cloud) const {
     const ScanImage image = organizeScan(cloud);
     result.scan_rings = image.rings;
     result.grid = fillScanSurface(std::move(result.grid), cloud, image, result.ground.plane,
-                                  config_.ground, config_.projection, config_.scan);
+                                  config_.ground, config_.projection, config_.scan,
+                                  config_.grid.max_range);
   }
   result.timing_ms.grid = msSince(t);
 

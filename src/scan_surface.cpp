@@ -129,7 +129,8 @@ ScanImage organizeScan(const CloudView& cloud) {
 
 GridMap fillScanSurface(GridMap grid, const CloudView& cloud, const ScanImage& image,
                         const Plane& plane, const GroundConfig& ground,
-                        const ProjectionConfig& projection, const ScanConfig& scan) {
+                        const ProjectionConfig& projection, const ScanConfig& scan,
+                        float max_range) {
   if (grid.cols == 0 || image.rings < 2 || image.columns < 2) return grid;
   if (image.index.size() != static_cast<std::size_t>(image.rings) * image.columns)
     throw InvalidArgument("scan image size differs from its rings x columns");
@@ -146,7 +147,9 @@ GridMap fillScanSurface(GridMap grid, const CloudView& cloud, const ScanImage& i
     const float h = plane.signedDistance(p);
     const bool kept = h >= std::max(groundBand(ground, p), projection.min_height) && h <= projection.max_height;
     if (!kept) continue;
-    const Eigen::Vector2f c = grid.toCell(frame.toPlane(p));
+    const Eigen::Vector2f uv = frame.toPlane(p);
+    if (uv.squaredNorm() > max_range * max_range) continue;  // as projectAboveGround drops it
+    const Eigen::Vector2f c = grid.toCell(uv);
     vertex[i] = {c.x(), c.y(), h, true};
   }
   const float cell = grid.cell_size;

@@ -147,7 +147,7 @@ TEST(FillScanSurface, FillsTheCellsBetweenSparseRingsOnOneSurface) {
     for (int k = 0; k <= 20; ++k) points.emplace_back(1.0f + 0.3f * ring, 0.4f + 0.04f * k, 0.2f);
   const CloudView cloud{points, 21, 4};
   const GridMap g = fillScanSurface(emptyGrid(150, 100), cloud, organizeScan(cloud), kFloor,
-                                    GroundConfig{}, ProjectionConfig{}, ScanConfig{});
+                                    GroundConfig{}, ProjectionConfig{}, ScanConfig{}, 10.0f);
   int inside = 0, wrong = 0;
   for (int r = 0; r < g.rows; ++r)
     for (int c = 0; c < g.cols; ++c) {
@@ -167,6 +167,28 @@ TEST(FillScanSurface, FillsTheCellsBetweenSparseRingsOnOneSurface) {
   EXPECT_EQ(wrong, 0);
 }
 
+TEST(FillScanSurface, FillsNothingBeyondMaxRange) {
+  // The patch of the test above is 1.1-2.2 m from the sensor's foot; with max_range 1.6 m the
+  // fill keeps to the returns the projection keeps.
+  std::vector<Point3f> points;
+  for (int ring = 0; ring < 4; ++ring)
+    for (int k = 0; k <= 20; ++k) points.emplace_back(1.0f + 0.3f * ring, 0.4f + 0.04f * k, 0.2f);
+  const CloudView cloud{points, 21, 4};
+  const GridMap g = fillScanSurface(emptyGrid(150, 100), cloud, organizeScan(cloud), kFloor,
+                                    GroundConfig{}, ProjectionConfig{}, ScanConfig{}, 1.6f);
+  const Eigen::Vector2f foot = GroundFrame::fromPlane(kFloor).toPlane(Point3f::Zero());
+  int near = 0, far = 0;
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      if (!g.occupied[g.index(c, r)]) continue;
+      const float d = (g.cellCenter(static_cast<float>(c), static_cast<float>(r)) - foot).norm();
+      near += d < 1.5f;
+      far += d > 1.6f + g.cell_size;
+    }
+  EXPECT_GT(near, 300);
+  EXPECT_EQ(far, 0);
+}
+
 TEST(FillScanSurface, DoesNotBridgeGapsStepsOrTheFloor) {
   const auto filledBetween = [](const std::vector<float>& ring_x, const std::vector<float>& ring_h,
                                 float column_gap) {
@@ -175,7 +197,7 @@ TEST(FillScanSurface, DoesNotBridgeGapsStepsOrTheFloor) {
       for (int k = 0; k < 10; ++k) points.emplace_back(ring_x[ring], 0.4f + column_gap * k, ring_h[ring]);
     const CloudView cloud{points, 10, static_cast<int>(ring_x.size())};
     const GridMap g = fillScanSurface(emptyGrid(200, 300), cloud, organizeScan(cloud), kFloor,
-                                      GroundConfig{}, ProjectionConfig{}, ScanConfig{});
+                                      GroundConfig{}, ProjectionConfig{}, ScanConfig{}, 10.0f);
     // Occupied cells strictly between the first two rings, away from the returns themselves.
     int n = 0;
     for (int r = 0; r < g.rows; ++r)
@@ -215,7 +237,7 @@ TEST(FillScanSurface, RestoresTheFootprintOfAFarPersonSeenByA64BeamLidar) {
       projectAboveGround(cloud, floor, config.ground, config.projection, config.grid.max_range);
   const GridMap sparse = buildGridMap(projection, config.grid);
   const GridMap filled = fillScanSurface(sparse, cloud, organizeScan(cloud), floor, config.ground,
-                                         config.projection, config.scan);
+                                         config.projection, config.scan, config.grid.max_range);
 
   // The body's footprint in the grid: the frame's (u, v) are the world's (x, y) for a level
   // LiDAR at the world origin.

@@ -45,9 +45,11 @@ struct ScanImage {
 /// max_column_gap, across rings no longer than max_ring_gap, on the plane, and no edge longer
 /// than 0.1 m rising more than max_step. Filled cells become occupied with the height
 /// interpolated across the triangle (keeping a higher one already there), and are no longer
-/// free. Cells outside the grid are skipped.
+/// free. Cells outside the grid are skipped, and so are returns farther than max_range from the
+/// sensor's foot (GridConfig::max_range, the projection's cut).
 [[nodiscard]] GridMap fillScanSurface(GridMap grid, const CloudView& cloud, const ScanImage& image,
                                       const Plane& plane, const GroundConfig& ground,
-                                      const ProjectionConfig& projection, const ScanConfig& scan);
+                                      const ProjectionConfig& projection, const ScanConfig& scan,
+                                      float max_range);
 
 }  // namespace gppc
