@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 #include <thread>
+#include <tuple>
+#include <type_traits>
 #include <unordered_map>
 #if defined(__SSE__)
 #include <xmmintrin.h>
@@ -149,6 +151,26 @@ std::vector<std::uint8_t> dilate(const std::vector<std::uint8_t>& in, int cols, 
   return out;
 }
 
+/// Reorders the vectors (of one length) so that every stride-th element comes first, then the
+/// rest phase by phase: a sample spread over the whole. Returns the sample's size.
+template <typename... V>
+std::size_t sampleFirst(int stride, std::vector<V>&... vectors) {
+  const std::size_t n = std::get<0>(std::tie(vectors...)).size();
+  std::vector<std::size_t> order;
+  order.reserve(n);
+  for (int phase = 0; phase < stride; ++phase)
+    for (std::size_t i = static_cast<std::size_t>(phase); i < n; i += static_cast<std::size_t>(stride))
+      order.push_back(i);
+  const auto permute = [&order](auto& v) {
+    std::remove_reference_t<decltype(v)> reordered;
+    reordered.reserve(v.size());
+    for (const std::size_t i : order) reordered.push_back(v[i]);
+    v = std::move(reordered);
+  };
+  (permute(vectors), ...);
+  return (n + static_cast<std::size_t>(stride) - 1) / static_cast<std::size_t>(stride);
+}
+
 /// Template t rotated by theta, sampled on cells of size `cell` (nearest source cell). Its
 /// ring: the cells within kRingWidth (a square neighbourhood) of the body that are not body.
 Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float cell) {
@@ -189,23 +211,10 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
         out.ring.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr)});
       }
     }
-  // Every kScreenStride-th cell first: a sample spread over the whole body, for screening.
-  std::vector<BodyCell> ordered;
-  std::vector<std::uint8_t> ordered_slice;
-  ordered.reserve(out.body.size());
-  for (int phase = 0; phase < kScreenStride; ++phase)
-    for (std::size_t i = static_cast<std::size_t>(phase); i < out.body.size(); i += kScreenStride)
-      ordered.push_back(out.body[i]), ordered_slice.push_back(out.slice[i]);
-  out.screen_cells = (out.body.size() + kScreenStride - 1) / kScreenStride;
-  out.body = std::move(ordered);
-  out.slice = std::move(ordered_slice);
-  std::vector<RingCell> ring_ordered;
-  ring_ordered.reserve(out.ring.size());
-  for (int phase = 0; phase < kRingSampleStride; ++phase)
-    for (std::size_t i = static_cast<std::size_t>(phase); i < out.ring.size(); i += kRingSampleStride)
-      ring_ordered.push_back(out.ring[i]);
-  out.ring_screen_cells = (out.ring.size() + kRingSampleStride - 1) / kRingSampleStride;
-  out.ring = std::move(ring_ordered);
+  // Every kScreenStride-th body cell first: a sample spread over the whole body, for screening;
+  // and every kRingSampleStride-th ring cell, for the bound.
+  out.screen_cells = sampleFirst(kScreenStride, out.body, out.slice);
+  out.ring_screen_cells = sampleFirst(kRingSampleStride, out.ring);
   const auto extend = [&out](int dc, int dr) {
     out.lo_dc = std::min(out.lo_dc, dc), out.hi_dc = std::max(out.hi_dc, dc);
     out.lo_dr = std::min(out.lo_dr, dr), out.hi_dr = std::max(out.hi_dr, dr);
