@@ -137,17 +137,23 @@ GridMap emptyGrid(int cols, int rows) {
 /// The floor z = 0 of a sensor frame with z up; the ground frame's (u, v) are then (x, y).
 const Plane kFloor{Eigen::Vector3f::UnitZ(), 0.0f};
 
-}  // namespace
-
-TEST(FillScanSurface, FillsTheCellsBetweenSparseRingsOnOneSurface) {
-  // An organized 4-ring scan of a patch at 0.2 m: rings 0.3 m apart in x, returns 4 cm apart in
-  // y. The filled cells are the patch's: x in [1.0, 1.9], y in [0.4, 1.2].
+/// An organized 4-ring scan of a patch at 0.2 m (rings 0.3 m apart in x, returns 4 cm apart in
+/// y, over x in [1.0, 1.9] and y in [0.4, 1.2]) filled into an empty grid, the returns within
+/// max_range kept.
+GridMap filledPatch(float max_range) {
   std::vector<Point3f> points;
   for (int ring = 0; ring < 4; ++ring)
     for (int k = 0; k <= 20; ++k) points.emplace_back(1.0f + 0.3f * ring, 0.4f + 0.04f * k, 0.2f);
   const CloudView cloud{points, 21, 4};
-  const GridMap g = fillScanSurface(emptyGrid(150, 100), cloud, organizeScan(cloud), kFloor,
-                                    GroundConfig{}, ProjectionConfig{}, ScanConfig{}, 10.0f);
+  return fillScanSurface(emptyGrid(150, 100), cloud, organizeScan(cloud), kFloor, GroundConfig{},
+                         ProjectionConfig{}, ScanConfig{}, max_range);
+}
+
+}  // namespace
+
+TEST(FillScanSurface, FillsTheCellsBetweenSparseRingsOnOneSurface) {
+  // The filled cells are the patch's: x in [1.0, 1.9], y in [0.4, 1.2].
+  const GridMap g = filledPatch(10.0f);
   int inside = 0, wrong = 0;
   for (int r = 0; r < g.rows; ++r)
     for (int c = 0; c < g.cols; ++c) {
@@ -168,14 +174,9 @@ TEST(FillScanSurface, FillsTheCellsBetweenSparseRingsOnOneSurface) {
 }
 
 TEST(FillScanSurface, FillsNothingBeyondMaxRange) {
-  // The patch of the test above is 1.1-2.2 m from the sensor's foot; with max_range 1.6 m the
-  // fill keeps to the returns the projection keeps.
-  std::vector<Point3f> points;
-  for (int ring = 0; ring < 4; ++ring)
-    for (int k = 0; k <= 20; ++k) points.emplace_back(1.0f + 0.3f * ring, 0.4f + 0.04f * k, 0.2f);
-  const CloudView cloud{points, 21, 4};
-  const GridMap g = fillScanSurface(emptyGrid(150, 100), cloud, organizeScan(cloud), kFloor,
-                                    GroundConfig{}, ProjectionConfig{}, ScanConfig{}, 1.6f);
+  // The patch is 1.1-2.2 m from the sensor's foot; with max_range 1.6 m the fill keeps to the
+  // returns the projection keeps.
+  const GridMap g = filledPatch(1.6f);
   const Eigen::Vector2f foot = GroundFrame::fromPlane(kFloor).toPlane(Point3f::Zero());
   int near = 0, far = 0;
   for (int r = 0; r < g.rows; ++r)
