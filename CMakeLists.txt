@@ -44,7 +44,7 @@ target_link_libraries(gppc PRIVATE Threads::Threads)
 gppc_warnings(gppc)
 
 # --- simulator and evaluation: scenes with ground truth, metrics -----------------------------
-add_library(gppc_sim src/sim/render.cpp src/sim/generate.cpp src/eval/evaluate.cpp)
+add_library(gppc_sim src/sim/mesh.cpp src/sim/render.cpp src/sim/generate.cpp src/eval/evaluate.cpp)
 add_library(gppc::sim ALIAS gppc_sim)
 target_link_libraries(gppc_sim PUBLIC gppc PRIVATE fmt::fmt)
 gppc_warnings(gppc_sim)

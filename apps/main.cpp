@@ -107,11 +107,18 @@ int runDetect(const std::vector<std::string>& inputs, const std::string& config_
   return status;
 }
 
-int runSim(const std::string& protocol, int count, std::uint64_t seed, const std::string& out) {
+int runSim(const std::string& protocol, int count, std::uint64_t seed, const std::string& out,
+           const std::string& mesh_path) {
+  sim::Assets assets;
+  if (protocol == "makehuman") {
+    if (mesh_path.empty())
+      throw std::runtime_error("--protocol makehuman needs --mesh PATH/base.obj (MakeHuman's base mesh)");
+    assets.human_mesh = std::make_shared<const sim::HumanMesh>(sim::loadMakeHuman(mesh_path));
+  }
   fs::create_directories(out);
   const int n = protocol == "paper16" ? std::min(count, 16) : count;
   for (int i = 0; i < n; ++i) {
-    const sim::Sample s = sim::generateScene(protocol, i, seed);
+    const sim::Sample s = sim::generateScene(protocol, i, seed, assets);
     const std::string stem = fmt::format("{}_{:05d}", protocol, i);
     io::savePcd((fs::path(out) / (stem + ".pcd")).string(), s.cloud.points, s.cloud.width, s.cloud.height);
     std::ofstream((fs::path(out) / (stem + ".json")).string()) << io::truthJson(s.truth).dump(2) << "\n";
@@ -219,15 +226,17 @@ int main(int argc, char** argv) {
   detect->add_option("--intrinsics", intrinsics, "fx,fy,cx,cy[,depth_scale] for depth PNGs");
   detect->add_option("INPUT", inputs, "PCD, PLY or 16-bit depth PNG files")->required();
 
-  std::string protocol = "random", out_dir;
+  std::string protocol = "random", out_dir, mesh_path;
   int count = 100;
   std::uint64_t seed = 1;
   auto* simc = app.add_subcommand("sim", "render scenes with ground truth (PCD + JSON each)");
-  simc->add_option("--protocol", protocol, "paper16, random, negatives or lidar")
+  simc->add_option("--protocol", protocol, "paper16, random, negatives, lidar or makehuman")
       ->check(CLI::IsMember(sim::protocolNames()));
   simc->add_option("--count", count, "number of scenes")->check(CLI::Range(1, 1000000));
   simc->add_option("--seed", seed, "seed of the scene draws");
   simc->add_option("--out", out_dir, "output folder")->required();
+  simc->add_option("--mesh", mesh_path,
+                   "makehuman: MakeHuman's base.obj (../shared/data/makehuman-basemesh/base.obj)");
 
   std::string gt_dir, detections_path, json_out, sheet;
   float match_distance = 0.4f, min_visible = 0.5f;
@@ -262,7 +271,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*detect) return runDetect(inputs, config_path, png_dir, intrinsics);
-    if (*simc) return runSim(protocol, count, seed, out_dir);
+    if (*simc) return runSim(protocol, count, seed, out_dir, mesh_path);
     if (*evalc)
       return runEval(gt_dir, detections_path, config_path, json_out, sheet, match_distance, min_visible);
     if (*templates) {

@@ -15,7 +15,12 @@ int BodyTemplate::area() const {
 }
 
 BodyTemplate makeTemplate(const PosedBody& body, float cell, std::string name, bool mirror) {
-  const Footprint fp = rasterizeFootprint(body.capsules, cell);
+  return makeTemplate(rasterizeFootprint(body.capsules, cell), body.head, body.feet, std::move(name), mirror);
+}
+
+BodyTemplate makeTemplate(const Footprint& fp, const Eigen::Vector2f& head,
+                          const Eigen::Vector2f& feet, std::string name, bool mirror) {
+  const float cell = fp.cell;
   const Eigen::Vector2f centroid = fp.centroid();
   BodyTemplate t;
   t.name = std::move(name);
@@ -45,8 +50,8 @@ BodyTemplate makeTemplate(const PosedBody& body, float cell, std::string name, b
     const Eigen::Vector2f q = p - centroid;
     return Eigen::Vector2f(q.x(), flip * q.y());
   };
-  t.head = toBody(body.head);
-  t.feet = toBody(body.feet);
+  t.head = toBody(head);
+  t.feet = toBody(feet);
   Eigen::Vector2f axis = t.head - t.feet;
   axis = axis.norm() > 1e-3f ? axis.normalized() : Eigen::Vector2f::UnitX();
   const Eigen::Vector2f across(-axis.y(), axis.x());

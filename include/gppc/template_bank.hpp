@@ -32,6 +32,11 @@ struct TemplateBank {
 /// centroid. `mirror` reflects it (y -> -y): a body on its other side.
 [[nodiscard]] BodyTemplate makeTemplate(const PosedBody& body, float cell, std::string name,
                                         bool mirror = false);
+/// The same from a footprint already rasterized (its cell is the template's) and the head
+/// and feet points in the footprint's frame.
+[[nodiscard]] BodyTemplate makeTemplate(const Footprint& footprint, const Eigen::Vector2f& head,
+                                        const Eigen::Vector2f& feet, std::string name,
+                                        bool mirror = false);
 
 /// The default bank: every standard pose, its mirror image where the pose is not symmetric,
 /// at each of the statures [m] (empty: 1.62 m and 1.85 m). Throws InvalidArgument for a

@@ -43,6 +43,21 @@ Person randomPerson(detail::Rng& rng, Eigen::Vector2f where) {
   return person;
 }
 
+/// The MakeHuman mesh laid supine or prone (its arms stay in the A-pose of the mesh).
+Person meshPerson(detail::Rng& rng, Eigen::Vector2f where, std::shared_ptr<const HumanMesh> mesh) {
+  Person person;
+  person.mesh = std::move(mesh);
+  person.shape.stature = static_cast<float>(rng.uniform(1.5, 1.95));
+  person.shape.build = static_cast<float>(rng.uniform(0.85, 1.25));
+  const bool prone = rng.chance(0.5);
+  person.pose.lying = prone ? Lying::kProne : Lying::kSupine;
+  person.pose.name = prone ? "makehuman_prone" : "makehuman_supine";
+  person.yaw = static_cast<float>(rng.uniform(0.0, 2.0 * M_PI));
+  const PlacedBody placed = placeBody(person);
+  person.position = where - (placed.center - person.position);
+  return person;
+}
+
 /// Floor point seen at pixel (u, v), or nothing when that ray does not reach the floor.
 bool floorAtPixel(const CameraModel& cam, const Mount& mount, float u, float v,
                   Eigen::Vector2f& out) {
@@ -56,9 +71,13 @@ bool floorAtPixel(const CameraModel& cam, const Mount& mount, float u, float v,
 
 float clearance(const Scene& scene, const Eigen::Vector2f& p) {
   float best = 1e9f;
-  for (const auto& person : scene.people)
-    for (const auto& c : placeBody(person).capsules)
+  for (const auto& person : scene.people) {
+    const PlacedBody body = placeBody(person);
+    for (const auto& c : body.capsules)
       for (const auto& q : {c.a, c.b}) best = std::min(best, (q.head<2>() - p).norm() - c.radius);
+    for (std::size_t i = 0; i < body.mesh.vertices.size(); i += 16)  // the mesh is dense
+      best = std::min(best, (body.mesh.vertices[i].head<2>() - p).norm());
+  }
   for (const auto& b : scene.boxes) best = std::min(best, (b.center.head<2>() - p).norm() - 0.5f * b.size.head<2>().norm());
   for (const auto& c : scene.objects) best = std::min(best, ((c.a + c.b).head<2>() / 2 - p).norm() - 0.5f * (c.b - c.a).norm());
   return best;
@@ -176,13 +195,14 @@ PersonTruth personTruth(const Scene& scene, int person, const Rendering& cloud, 
   t.stature = p.shape.stature;
 
   // Visibility: rays from the sensor to points of the body's upper surface.
-  const Footprint fp = rasterizeFootprint(placed.capsules, 0.04f);
+  const Footprint fp = footprintOf(placed, 0.04f);
   const Eigen::Vector3f origin = cloud.T_world_sensor.translation();
   float lo_el = 0, hi_el = 0;
   if (!camera && !lidar.elevations_deg.empty()) {
     lo_el = *std::min_element(lidar.elevations_deg.begin(), lidar.elevations_deg.end());
     hi_el = *std::max_element(lidar.elevations_deg.begin(), lidar.elevations_deg.end());
   }
+  const SceneRaycaster rays(scene);
   int total = 0, seen = 0;
   for (int r = 0; r < fp.rows; ++r)
     for (int c = 0; c < fp.cols; ++c) {
@@ -202,7 +222,7 @@ PersonTruth personTruth(const Scene& scene, int person, const Rendering& cloud, 
       }
       int who = -1;
       const Eigen::Vector3f dir = (w - origin).normalized();
-      const float hit = castRay(scene, origin, dir, &who);
+      const float hit = rays.cast(origin, dir, &who);
       if (who == person && hit > range - 0.05f) ++seen;
     }
   t.visible = total ? static_cast<float>(seen) / total : 0.0f;
@@ -210,11 +230,13 @@ PersonTruth personTruth(const Scene& scene, int person, const Rendering& cloud, 
 }
 
 const std::vector<std::string>& protocolNames() {
-  static const std::vector<std::string> names = {"paper16", "random", "negatives", "lidar"};
+  static const std::vector<std::string> names = {"paper16", "random", "negatives", "lidar", "makehuman"};
   return names;
 }
 
-Sample generateScene(const std::string& protocol, int index, std::uint64_t seed) {
+Sample generateScene(const std::string& protocol, int index, std::uint64_t seed, const Assets& assets) {
+  if (protocol == "makehuman" && !assets.human_mesh)
+    throw InvalidArgument("protocol makehuman needs the MakeHuman base mesh (Assets::human_mesh)");
   detail::Rng rng(seed * 1000003ull + static_cast<std::uint64_t>(index) * 7919ull +
                   std::hash<std::string>{}(protocol) % 100003ull);
   const CameraModel cam;
@@ -241,19 +263,21 @@ Sample generateScene(const std::string& protocol, int index, std::uint64_t seed)
     scene.people.push_back(person);
     return finish(protocol, index, scene, mount, true, cam, {}, seed);
   }
-  if (protocol == "random" || protocol == "negatives") {
+  if (protocol == "random" || protocol == "negatives" || protocol == "makehuman") {
     // Mounts that see at least a body length of floor (a low camera pitched steeply sees
     // under a metre of it, and nobody fits in view).
     mount.height = static_cast<float>(rng.uniform(0.6, 1.5));
     mount.pitch_deg = static_cast<float>(rng.uniform(15.0, 50.0));
     mount.roll_deg = static_cast<float>(rng.uniform(-4.0, 4.0));
     Eigen::Vector2f where;
-    if (protocol == "random") {
+    if (protocol != "negatives") {
       const int people = rng.chance(0.2) ? 2 : 1;
       for (int k = 0; k < 50 && static_cast<int>(scene.people.size()) < people; ++k) {
         if (!pointInView(rng, cam, mount, 0.3f, where)) continue;
         if (!scene.people.empty() && clearance(scene, where) < 0.45f) continue;
-        scene.people.push_back(randomPerson(rng, where));
+        scene.people.push_back(assets.human_mesh && protocol == "makehuman"
+                                   ? meshPerson(rng, where, assets.human_mesh)
+                                   : randomPerson(rng, where));
       }
     } else {
       const int decoys = 1 + static_cast<int>(rng.below(2));
@@ -294,7 +318,7 @@ Sample generateScene(const std::string& protocol, int index, std::uint64_t seed)
     }
     return finish(protocol, index, scene, mount, false, cam, lidar, seed);
   }
-  throw InvalidArgument(fmt::format("unknown protocol '{}' (paper16, random, negatives, lidar)", protocol));
+  throw InvalidArgument(fmt::format("unknown protocol '{}' (paper16, random, negatives, lidar, makehuman)", protocol));
 }
 
 }  // namespace gppc::sim

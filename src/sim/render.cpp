@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "../rng.hpp"
 #include "gppc/sim/scene.hpp"
@@ -69,12 +70,13 @@ struct Bound {
   float radius;
 };
 
-Bound boundOf(const std::vector<Capsule>& caps) {
+Bound boundOf(const PlacedBody& body) {
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(kInf), hi = -lo;
-  for (const auto& c : caps) {
+  for (const auto& c : body.capsules) {
     lo = lo.cwiseMin(c.a.cwiseMin(c.b) - Eigen::Vector3f::Constant(c.radius));
     hi = hi.cwiseMax(c.a.cwiseMax(c.b) + Eigen::Vector3f::Constant(c.radius));
   }
+  for (const auto& v : body.mesh.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
   return {(lo + hi) / 2, (hi - lo).norm() / 2};
 }
 
@@ -83,43 +85,6 @@ bool missesSphere(const Eigen::Vector3f& ro, const Eigen::Vector3f& rd, const Bo
   const float b = oc.dot(rd), c = oc.dot(oc) - s.radius * s.radius;
   return c > 0.0f && (b > 0.0f || b * b - c < 0.0f);
 }
-
-/// The scene with people's bodies placed once, for many rays.
-struct Prepared {
-  const Scene& scene;
-  std::vector<std::vector<Capsule>> bodies;
-  std::vector<Bound> bounds;
-
-  explicit Prepared(const Scene& s) : scene(s) {
-    for (const auto& p : s.people) {
-      bodies.push_back(placeBody(p).capsules);
-      bounds.push_back(boundOf(bodies.back()));
-    }
-  }
-
-  float cast(const Eigen::Vector3f& ro, const Eigen::Vector3f& rd, int* person) const {
-    float best = kInf;
-    int who = -1;
-    if (rd.z() < 0.0f) best = -ro.z() / rd.z();  // the floor z = 0
-    for (std::size_t k = 0; k < bodies.size(); ++k) {
-      if (missesSphere(ro, rd, bounds[k])) continue;
-      for (const auto& c : bodies[k]) {
-        const float t = hitCapsule(ro, rd, c);
-        if (t < best) best = t, who = static_cast<int>(k);
-      }
-    }
-    for (const auto& c : scene.objects) {
-      const float t = hitCapsule(ro, rd, c);
-      if (t < best) best = t, who = -1;
-    }
-    for (const auto& b : scene.boxes) {
-      const float t = hitBox(ro, rd, b);
-      if (t < best) best = t, who = -1;
-    }
-    if (person) *person = who;
-    return best;
-  }
-};
 
 Eigen::Matrix3f mountRotation(const Mount& m, const Eigen::Matrix3f& level) {
   const Eigen::Matrix3f R = (Eigen::AngleAxisf(m.yaw_deg * kDeg, Eigen::Vector3f::UnitZ()) *
@@ -132,26 +97,39 @@ Eigen::Matrix3f mountRotation(const Mount& m, const Eigen::Matrix3f& level) {
 }  // namespace
 
 PlacedBody placeBody(const Person& person) {
-  const PosedBody posed = poseBody(person.shape, person.pose);
-  const BodyTemplate t = makeTemplate(posed, 0.01f, person.pose.name);
-  // The template is centred on the footprint's centroid: its head point is head - centroid.
-  const Eigen::Vector2f centroid = posed.head - t.head;
+  PlacedBody out;
+  Eigen::Vector2f head, feet, centroid;
+  if (person.mesh) {
+    LaidMesh laid = layMesh(*person.mesh, person.shape, person.pose.lying);
+    const BodyTemplate t = makeTemplate(rasterizeMesh(laid.mesh, 0.01f), laid.head, laid.feet, person.pose.name);
+    out.mesh = std::move(laid.mesh);
+    head = laid.head, feet = laid.feet, centroid = laid.head - t.head;
+    out.length = t.length, out.width = t.width;
+  } else {
+    const PosedBody posed = poseBody(person.shape, person.pose);
+    const BodyTemplate t = makeTemplate(posed, 0.01f, person.pose.name);
+    out.capsules = posed.capsules;
+    // The template is centred on the footprint's centroid: its head point is head - centroid.
+    head = posed.head, feet = posed.feet, centroid = posed.head - t.head;
+    out.length = t.length, out.width = t.width;
+  }
   const Eigen::Matrix2f R = Eigen::Rotation2Df(person.yaw).toRotationMatrix();
   const auto toWorld2 = [&](const Eigen::Vector2f& p) -> Eigen::Vector2f {
     return person.position + R * p;
   };
-  PlacedBody out;
-  for (Capsule c : posed.capsules) {
+  for (Capsule& c : out.capsules) {
     c.a.head<2>() = toWorld2(c.a.head<2>());
     c.b.head<2>() = toWorld2(c.b.head<2>());
-    out.capsules.push_back(c);
   }
+  for (Eigen::Vector3f& v : out.mesh.vertices) v.head<2>() = toWorld2(v.head<2>());
   out.center = toWorld2(centroid);
-  out.head = toWorld2(posed.head);
-  out.feet = toWorld2(posed.feet);
-  out.length = t.length;
-  out.width = t.width;
+  out.head = toWorld2(head);
+  out.feet = toWorld2(feet);
   return out;
+}
+
+Footprint footprintOf(const PlacedBody& body, float cell) {
+  return body.mesh.vertices.empty() ? rasterizeFootprint(body.capsules, cell) : rasterizeMesh(body.mesh, cell);
 }
 
 Eigen::Isometry3f cameraPose(const Mount& mount) {
@@ -172,14 +150,59 @@ Eigen::Isometry3f lidarPose(const Mount& mount) {
   return T;
 }
 
-float castRay(const Scene& scene, const Eigen::Vector3f& origin, const Eigen::Vector3f& dir,
-              int* person) {
-  return Prepared(scene).cast(origin, dir, person);
+struct SceneRaycaster::Impl {
+  const Scene& scene;
+  std::vector<std::vector<Capsule>> bodies;
+  std::vector<std::unique_ptr<MeshRaycaster>> meshes;  ///< null for capsule bodies
+  std::vector<Bound> bounds;
+
+  explicit Impl(const Scene& s) : scene(s) {
+    for (const auto& p : s.people) {
+      const PlacedBody placed = placeBody(p);
+      bodies.push_back(placed.capsules);
+      meshes.push_back(placed.mesh.triangles.empty() ? nullptr : std::make_unique<MeshRaycaster>(placed.mesh));
+      bounds.push_back(boundOf(placed));
+    }
+  }
+
+  float cast(const Eigen::Vector3f& ro, const Eigen::Vector3f& rd, int* person) const {
+    float best = kInf;
+    int who = -1;
+    if (rd.z() < 0.0f) best = -ro.z() / rd.z();  // the floor z = 0
+    for (std::size_t k = 0; k < bodies.size(); ++k) {
+      if (missesSphere(ro, rd, bounds[k])) continue;
+      if (meshes[k]) {
+        const float t = meshes[k]->cast(ro, rd);
+        if (t < best) best = t, who = static_cast<int>(k);
+      }
+      for (const auto& c : bodies[k]) {
+        const float t = hitCapsule(ro, rd, c);
+        if (t < best) best = t, who = static_cast<int>(k);
+      }
+    }
+    for (const auto& c : scene.objects) {
+      const float t = hitCapsule(ro, rd, c);
+      if (t < best) best = t, who = -1;
+    }
+    for (const auto& b : scene.boxes) {
+      const float t = hitBox(ro, rd, b);
+      if (t < best) best = t, who = -1;
+    }
+    if (person) *person = who;
+    return best;
+  }
+};
+
+SceneRaycaster::SceneRaycaster(const Scene& scene) : impl_(std::make_unique<const Impl>(scene)) {}
+SceneRaycaster::~SceneRaycaster() = default;
+
+float SceneRaycaster::cast(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, int* person) const {
+  return impl_->cast(origin, dir, person);
 }
 
 Rendering renderCamera(const Scene& scene, const CameraModel& cam, const Mount& mount,
                        std::uint64_t seed) {
-  const Prepared prepared(scene);
+  const SceneRaycaster prepared(scene);
   Rendering out;
   out.width = cam.width;
   out.height = cam.height;
@@ -240,7 +263,7 @@ LidarModel LidarModel::os1_64() { return uniform(64, -16.6f, 16.6f, 0.35f); }
 
 Rendering renderLidar(const Scene& scene, const LidarModel& lidar, const Mount& mount,
                       std::uint64_t seed) {
-  const Prepared prepared(scene);
+  const SceneRaycaster prepared(scene);
   Rendering out;
   out.T_world_sensor = lidarPose(mount);
   const Eigen::Matrix3f R = out.T_world_sensor.linear();

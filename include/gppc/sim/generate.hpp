@@ -34,11 +34,20 @@ struct Sample {
   SceneTruth truth;
 };
 
-/// The protocols `gppc sim` knows.
+/// What some protocols render besides the built-in models.
+struct Assets {
+  /// `makehuman`: a standing human mesh (loadMakeHuman of MakeHuman's base.obj).
+  std::shared_ptr<const HumanMesh> human_mesh;
+};
+
+/// The protocols `gppc sim` knows. `makehuman` is `random` with the people drawn as the
+/// MakeHuman mesh (supine or prone, statures 1.5-1.95 m, builds 0.85-1.25) instead of the
+/// articulated body the templates are made from.
 [[nodiscard]] const std::vector<std::string>& protocolNames();
-/// Scene `index` of a protocol, deterministic for (protocol, index, seed). Throws
-/// InvalidArgument for an unknown protocol; paper16 has indices 0..15 only.
-[[nodiscard]] Sample generateScene(const std::string& protocol, int index, std::uint64_t seed);
+/// Scene `index` of a protocol, deterministic for (protocol, index, seed, assets). Throws
+/// InvalidArgument for an unknown protocol or a missing asset; paper16 has indices 0..15 only.
+[[nodiscard]] Sample generateScene(const std::string& protocol, int index, std::uint64_t seed,
+                                   const Assets& assets = {});
 
 /// Ground truth of a person in a rendered scene (visibility by casting rays to the body).
 [[nodiscard]] PersonTruth personTruth(const Scene& scene, int person, const Rendering& cloud,

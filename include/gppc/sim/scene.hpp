@@ -4,10 +4,12 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "gppc/body_model.hpp"
+#include "gppc/sim/mesh.hpp"
 #include "gppc/types.hpp"
 
 namespace gppc::sim {
@@ -22,6 +24,9 @@ struct Box {
 struct Person {
   BodyShape shape;
   BodyPose pose;
+  /// When set, the body is this standing mesh laid down by layMesh (pose.lying; the joint
+  /// angles do not apply) instead of the articulated capsules of poseBody.
+  std::shared_ptr<const HumanMesh> mesh;
   Eigen::Vector2f position = Eigen::Vector2f::Zero();  ///< world xy of the body frame origin
   float yaw = 0.0f;                                    ///< body +x (toward head) from world x [rad]
 };
@@ -34,13 +39,17 @@ struct Scene {
   std::vector<std::string> labels;   ///< what the non-people things are, for reports
 };
 
-/// A person's body in world coordinates: capsules and floor points of head, feet, centroid.
+/// A person's body in world coordinates: capsules (or a mesh) and floor points of head, feet,
+/// centroid.
 struct PlacedBody {
   std::vector<Capsule> capsules;
+  TriangleMesh mesh;  ///< the body when the person has a mesh; capsules are empty then
   Eigen::Vector2f head, feet, center;
   float length = 0.0f, width = 0.0f;
 };
 [[nodiscard]] PlacedBody placeBody(const Person& person);
+/// The placed body seen from above (rasterizeFootprint or rasterizeMesh).
+[[nodiscard]] Footprint footprintOf(const PlacedBody& body, float cell);
 
 /// Where the sensor is: its origin at (x, y, height), turned by yaw about the world z, pitched
 /// down by pitch and rolled by roll [deg].
@@ -93,9 +102,20 @@ struct Rendering {
 [[nodiscard]] Rendering renderLidar(const Scene& scene, const LidarModel& lidar,
                                     const Mount& mount, std::uint64_t seed);
 
-/// Nearest hit along a world ray (unit direction) among the scene and the floor; returns
-/// infinity when nothing is hit. `person` receives the index of a hit person or -1.
-[[nodiscard]] float castRay(const Scene& scene, const Eigen::Vector3f& origin,
-                            const Eigen::Vector3f& dir, int* person = nullptr);
+/// Nearest hits along world rays among the scene's people, things and the floor z = 0, with
+/// the bodies placed once for many rays.
+class SceneRaycaster {
+ public:
+  explicit SceneRaycaster(const Scene& scene);
+  ~SceneRaycaster();
+  /// Distance along the unit direction to the nearest hit, or infinity when nothing is hit.
+  /// `person` receives the index of a hit person or -1.
+  [[nodiscard]] float cast(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir,
+                           int* person = nullptr) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<const Impl> impl_;
+};
 
 }  // namespace gppc::sim
