@@ -161,6 +161,35 @@ void turnArms(const HumanMesh& human, std::vector<Eigen::Vector3f>& out) {
   }
 }
 
+/// A rigid body at rest on the floor z = 0: pitched about the left-right axis (y) to the angle
+/// within +-`max_deg` that brings its centre lowest, then lowered onto its lowest point. A
+/// standing body laid prone rocks this way until chest and knees both touch. The centre is
+/// that of the surface (triangles weighted by area).
+void restOnFloor(TriangleMesh& mesh, float max_deg) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double area = 0.0;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3f &a = mesh.vertices[t(0)], &b = mesh.vertices[t(1)], &c = mesh.vertices[t(2)];
+    const double w = 0.5 * (b - a).cross(c - a).norm();
+    sum += w * (a + b + c).cast<double>() / 3.0, area += w;
+  }
+  const Eigen::Vector3f centre = (sum / std::max(area, 1e-12)).cast<float>();
+  const auto pitched = [&](float deg, const Eigen::Vector3f& v) {
+    const float r = deg * static_cast<float>(M_PI) / 180.0f, c = std::cos(r), s = std::sin(r);
+    const Eigen::Vector3f q = v - centre;
+    return Eigen::Vector3f(centre.x() + c * q.x() + s * q.z(), v.y(), centre.z() - s * q.x() + c * q.z());
+  };
+  float best_deg = 0.0f, best_height = kInf;
+  for (float deg = -max_deg; deg <= max_deg; deg += 0.25f) {
+    float lowest = kInf;  // the centre stays at centre.z(): its height is centre.z() - lowest
+    for (const auto& v : mesh.vertices) lowest = std::min(lowest, pitched(deg, v).z());
+    if (centre.z() - lowest < best_height - 1e-6f) best_height = centre.z() - lowest, best_deg = deg;
+  }
+  float lowest = kInf;
+  for (auto& v : mesh.vertices) v = pitched(best_deg, v), lowest = std::min(lowest, v.z());
+  for (auto& v : mesh.vertices) v.z() -= lowest;
+}
+
 }  // namespace
 
 LaidMesh layMesh(const HumanMesh& human, const BodyShape& shape, Lying lying) {
@@ -189,9 +218,7 @@ LaidMesh layMesh(const HumanMesh& human, const BodyShape& shape, Lying lying) {
     else
       out.mesh.vertices.emplace_back(along, side, -front);
   }
-  float lowest = kInf;
-  for (const auto& v : out.mesh.vertices) lowest = std::min(lowest, v.z());
-  for (auto& v : out.mesh.vertices) v.z() -= lowest;  // rest on the floor
+  restOnFloor(out.mesh, lying == Lying::kProne ? 15.0f : 0.0f);
   Eigen::Vector2f head = Eigen::Vector2f::Zero(), feet = Eigen::Vector2f::Zero();
   int n_head = 0, n_feet = 0;
   for (const auto& v : out.mesh.vertices) {

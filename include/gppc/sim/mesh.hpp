@@ -42,8 +42,11 @@ struct HumanMesh {
 /// plane (MakeHuman's A-pose holds the hands 0.3 m in front of the hips), keeping their
 /// angle from the trunk. The
 /// mesh is scaled to `shape.stature` along its height and by `shape.build` across it, and
-/// rests on its lowest point. `head` is the centroid of the top eighth of the body, `feet` that
-/// of its lowest 6 %, both on the floor.
+/// lies on its lowest point; prone, it is first pitched as a rigid body comes to rest, until
+/// its centre is lowest (chest and knees down; a rigid supine body would rock onto its back
+/// with the legs up, so supine it stays level: buttocks down, heels and head 8-9 cm up).
+/// `head` is the centroid of the top eighth of the body, `feet` that of its lowest 6 %, both
+/// on the floor.
 struct LaidMesh {
   TriangleMesh mesh;
   Eigen::Vector2f head = Eigen::Vector2f::Zero();
