@@ -132,8 +132,10 @@ const std::vector<BodyPose>& standardPoses() {
     // one knee bent out flat on the floor.
     add({"supine_together", Lying::kSupine, 0, {5, 5}, {0, 0}, {0, 0}, {0, 0}, 0});
     add({"supine_frog", Lying::kSupine, 0, {15, 10}, {0, 0}, {50, 4}, {110, 0}, 0});
+    add({"supine_limbs_apart", Lying::kSupine, 0, {45, 45}, {0, 0}, {15, 15}, {0, 0}, 0});
     add({"prone", Lying::kProne, 0, {12, 12}, {0, 0}, {5, 5}, {0, 0}, 0});
     add({"prone_arms_up", Lying::kProne, 0, {150, 150}, {20, 20}, {8, 8}, {0, 0}, 0});
+    add({"prone_limbs_apart", Lying::kProne, 0, {45, 45}, {0, 0}, {15, 15}, {0, 0}, 0});
     add({"side", Lying::kSide, 0, {30, 40}, {20, 20}, {5, 5}, {5, 5}, 0});
     add({"side_knees_bent", Lying::kSide, 10, {60, 70}, {60, 60}, {45, 50}, {70, 70}, 0});
     add({"recovery", Lying::kSide, 0, {100, 80}, {0, 100}, {10, 90}, {10, 90}, 0});
