@@ -8,6 +8,7 @@ endif()
 option(GPPC_BUILD_CLI "Build the gppc command-line tool (needs PCL, OpenCV, CLI11, yaml-cpp)" ON)
 option(GPPC_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(GPPC_BUILD_BENCH "Build the benchmarks (needs Google Benchmark, PCL, OpenCV)" OFF)
+option(GPPC_BUILD_ROS "Build the ROS 1 node when roscpp, sensor_msgs and visualization_msgs are found" ON)
 option(GPPC_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -66,17 +67,48 @@ if(GPPC_BUILD_CLI)
   target_link_libraries(gppc_io PUBLIC gppc gppc_sim nlohmann_json::nlohmann_json ${OpenCV_LIBS}
                                 PRIVATE ${PCL_LIBRARIES} yaml-cpp fmt::fmt)
   gppc_warnings(gppc_io)
+  include(GNUInstallDirs)
+  # Where io::configFrom looks for the shipped template banks.
+  target_compile_definitions(gppc_io PRIVATE GPPC_INSTALLED_DATA="${CMAKE_INSTALL_FULL_DATADIR}/gppc"
+                                             GPPC_SOURCE_DATA="${PROJECT_SOURCE_DIR}/data")
   # PCL's headers shadow names.
   target_compile_options(gppc_io PRIVATE -Wno-shadow)
 
   add_executable(gppc_cli apps/main.cpp)
   set_target_properties(gppc_cli PROPERTIES OUTPUT_NAME gppc)
   target_link_libraries(gppc_cli PRIVATE gppc_io CLI11::CLI11 fmt::fmt)
-  include(GNUInstallDirs)
-  target_compile_definitions(gppc_cli PRIVATE GPPC_VERSION="${PROJECT_VERSION}"
-    GPPC_INSTALLED_DATA="${CMAKE_INSTALL_FULL_DATADIR}/gppc"
-    GPPC_SOURCE_DATA="${PROJECT_SOURCE_DIR}/data")
+  target_compile_definitions(gppc_cli PRIVATE GPPC_VERSION="${PROJECT_VERSION}")
   gppc_warnings(gppc_cli)
+endif()
+
+# --- ROS 1 node: Debian's ROS packages (libroscpp-dev, libsensor-msgs-dev, ...) -------------
+if(GPPC_BUILD_ROS AND GPPC_BUILD_CLI)
+  find_package(PkgConfig)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(ROSCPP IMPORTED_TARGET roscpp)
+  endif()
+  find_path(GPPC_SENSOR_MSGS_DIR sensor_msgs/PointCloud2.h)
+  find_path(GPPC_VISUALIZATION_MSGS_DIR visualization_msgs/MarkerArray.h)
+  if(ROSCPP_FOUND AND GPPC_SENSOR_MSGS_DIR AND GPPC_VISUALIZATION_MSGS_DIR)
+    # ROS 1's message headers do not compile as C++20: the ROS side is C++17 and reaches the
+    # detector through detect_bridge.hpp, whose implementation is C++20 (ros/detect_bridge.hpp).
+    add_library(gppc_ros_bridge STATIC ros/detect_bridge.cpp)
+    target_include_directories(gppc_ros_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/ros)
+    target_link_libraries(gppc_ros_bridge PUBLIC Eigen3::Eigen PRIVATE gppc gppc_io)
+    gppc_warnings(gppc_ros_bridge)
+    add_library(gppc_ros STATIC ros/ros_conversions.cpp)
+    set_target_properties(gppc_ros PROPERTIES CXX_STANDARD 17)
+    target_include_directories(gppc_ros SYSTEM PUBLIC ${GPPC_SENSOR_MSGS_DIR} ${GPPC_VISUALIZATION_MSGS_DIR})
+    target_link_libraries(gppc_ros PUBLIC gppc_ros_bridge PkgConfig::ROSCPP PRIVATE fmt::fmt)
+    gppc_warnings(gppc_ros)
+    add_executable(gppc_node ros/gppc_node.cpp)
+    set_target_properties(gppc_node PROPERTIES CXX_STANDARD 17)
+    target_link_libraries(gppc_node PRIVATE gppc_ros)
+    gppc_warnings(gppc_node)
+    install(TARGETS gppc_node RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  else()
+    message(STATUS "gppc: roscpp, sensor_msgs or visualization_msgs not found: no ROS node")
+  endif()
 endif()
 
 if(GPPC_BUILD_TESTS)

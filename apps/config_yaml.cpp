@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
+#include <filesystem>
 #include <functional>
 #include <set>
 #include <sstream>
@@ -60,6 +62,33 @@ std::vector<Field> fields(DetectorConfig& c) {
       {"match", "template_bank", &m.template_bank, "path; empty: built in (the CLI: data/templates.txt)"},
       {"match", "threads", &m.threads, "count"},
   };
+}
+
+namespace fs = std::filesystem;
+
+constexpr float kShippedBankCell = 0.02f;  // cell size of data/templates.txt [m]
+constexpr const char* kShippedBank = "templates.txt";  // the default bank's file name
+
+/// A bank shipped with gppc, by file name: installed, else in the source tree's data/; empty
+/// when neither has it.
+std::string shippedBank(const std::string& name) {
+  for (const char* folder : {GPPC_INSTALLED_DATA, GPPC_SOURCE_DATA}) {
+    const fs::path path = fs::path(folder) / name;
+    if (fs::is_regular_file(path)) return path.string();
+  }
+  return {};
+}
+
+/// A template_bank named in a config file: the path as given when it exists, else next to the
+/// config file, else among the banks shipped with gppc (so that config/lidar.yaml can name
+/// templates_lidar.txt wherever it is run from). Unchanged when none exists: loading reports it.
+std::string resolveBank(const std::string& bank, const std::string& config_path) {
+  const fs::path given(bank);
+  if (given.is_absolute() || fs::exists(given)) return bank;
+  const fs::path beside = fs::path(config_path).parent_path() / given;
+  if (fs::is_regular_file(beside)) return beside.string();
+  const std::string shipped = shippedBank(bank);
+  return shipped.empty() ? bank : shipped;
 }
 
 }  // namespace
@@ -136,6 +165,15 @@ std::string configToYaml(const DetectorConfig& config) {
     out << fmt::format("  {}: {}  # {}\n", f.key, value, f.unit);
   }
   return out.str();
+}
+
+DetectorConfig configFrom(const std::string& path) {
+  DetectorConfig config = path.empty() ? DetectorConfig{} : loadConfigYaml(path);
+  if (config.match.template_bank.empty() && std::abs(config.grid.cell_size - kShippedBankCell) < 1e-6f)
+    config.match.template_bank = shippedBank(kShippedBank);
+  else if (!config.match.template_bank.empty())
+    config.match.template_bank = resolveBank(config.match.template_bank, path);
+  return config;
 }
 
 }  // namespace gppc::io

@@ -29,43 +29,6 @@ using namespace gppc;
 
 namespace {
 
-constexpr float kShippedBankCell = 0.02f;  // cell size of data/templates.txt [m]
-constexpr const char* kShippedBank = "templates.txt";  // the default bank's file name
-
-/// A bank shipped with gppc, by file name: installed, else in the source tree's data/; empty
-/// when neither has it.
-std::string shippedBank(const std::string& name) {
-  for (const char* folder : {GPPC_INSTALLED_DATA, GPPC_SOURCE_DATA}) {
-    const fs::path path = fs::path(folder) / name;
-    if (fs::is_regular_file(path)) return path.string();
-  }
-  return {};
-}
-
-/// A template_bank named in a config file: the path as given when it exists, else next to the
-/// config file, else among the banks shipped with gppc (so that config/lidar.yaml can name
-/// templates_lidar.txt wherever it is run from). Unchanged when none exists: loading reports it.
-std::string resolveBank(const std::string& bank, const std::string& config_path) {
-  const fs::path given(bank);
-  if (given.is_absolute() || fs::exists(given)) return bank;
-  const fs::path beside = fs::path(config_path).parent_path() / given;
-  if (fs::is_regular_file(beside)) return beside.string();
-  const std::string shipped = shippedBank(bank);
-  return shipped.empty() ? bank : shipped;
-}
-
-/// The config of a YAML file (or the defaults). Without a template_bank key, the shipped bank
-/// is loaded when it matches the grid's cell size; otherwise the library builds the same bank
-/// in memory.
-DetectorConfig configFrom(const std::string& path) {
-  DetectorConfig config = path.empty() ? DetectorConfig{} : io::loadConfigYaml(path);
-  if (config.match.template_bank.empty() && std::abs(config.grid.cell_size - kShippedBankCell) < 1e-6f)
-    config.match.template_bank = shippedBank(kShippedBank);
-  else if (!config.match.template_bank.empty())
-    config.match.template_bank = resolveBank(config.match.template_bank, path);
-  return config;
-}
-
 void progress(std::size_t done, std::size_t total) {
   if (!isatty(STDERR_FILENO) || total < 20) return;
   const int width = 40;
@@ -77,7 +40,7 @@ void progress(std::size_t done, std::size_t total) {
 
 int runDetect(const std::vector<std::string>& inputs, const std::string& config_path,
               const std::string& png_dir, const std::string& intrinsics_text) {
-  const DetectorConfig config = configFrom(config_path);
+  const DetectorConfig config = io::configFrom(config_path);
   std::optional<io::Intrinsics> intrinsics;
   if (!intrinsics_text.empty()) intrinsics = io::parseIntrinsics(intrinsics_text);
   if (!png_dir.empty()) fs::create_directories(png_dir);
@@ -171,7 +134,7 @@ int runEval(const std::string& gt_dir, const std::string& detections_path,
       }
     }
   }
-  const DetectorConfig config = configFrom(config_path);
+  const DetectorConfig config = io::configFrom(config_path);
   std::optional<Detector> detector;
   if (detections_path.empty() || !sheet.empty()) detector.emplace(config);
 
@@ -292,7 +255,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*config) {
-      std::cout << io::configToYaml(configFrom(config_path));
+      std::cout << io::configToYaml(io::configFrom(config_path));
       return 0;
     }
   } catch (const std::exception& e) {
