@@ -8,6 +8,7 @@
 #include <random>
 
 #include "gppc/sim/generate.hpp"
+#include "sim_checks.hpp"
 
 using namespace gppc;
 using namespace gppc::sim;
@@ -136,22 +137,11 @@ TEST(MakeHuman, GroundTruthMatchesRenderedPoints) {
     for (int k = 0; k < static_cast<int>(s.truth.people.size()); ++k, ++people) {
       const PersonTruth& gt = s.truth.people[k];
       EXPECT_TRUE(gt.pose == "makehuman_supine" || gt.pose == "makehuman_prone") << gt.pose;
-      const Eigen::Vector3f axis = (gt.head - gt.feet).normalized();
-      const Eigen::Vector3f across = s.truth.floor.normal.cross(axis);
-      int n = 0, outside = 0;
-      for (std::size_t i = 0; i < s.cloud.points.size(); ++i) {
-        if (s.cloud.hit_person[i] != k) continue;
-        const Point3f& p = s.cloud.points[i];
-        const float h = s.truth.floor.signedDistance(p);
-        EXPECT_GT(h, -0.03f);
-        EXPECT_LT(h, 0.35f);
-        const Eigen::Vector3f q = p - h * s.truth.floor.normal - gt.center;
-        outside += std::abs(q.dot(axis)) > 0.5f * gt.length + 0.1f ||
-                   std::abs(q.dot(across)) > 0.5f * gt.width + 0.1f;
-        ++n;
-      }
-      if (gt.visible > 0.3f) EXPECT_GT(n, 500);
-      EXPECT_LE(outside, n / 100);
+      const check::BodyPoints body = check::bodyPoints(s, k, 0.1f, 0.1f);
+      EXPECT_GT(body.lowest, -0.03f);
+      EXPECT_LT(body.highest, 0.35f);
+      if (gt.visible > 0.3f) EXPECT_GT(body.count, 500);
+      EXPECT_LE(body.outside, body.count / 100);
       EXPECT_NEAR(gt.length, gt.stature, 0.2f);
     }
   }

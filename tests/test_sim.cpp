@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "gppc/sim/generate.hpp"
+#include "sim_checks.hpp"
 
 using namespace gppc;
 using namespace gppc::sim;
@@ -34,28 +35,16 @@ TEST(Sim, GroundTruthMatchesRenderedPoints) {
   const Sample s = generateScene("paper16", 5, 3);
   ASSERT_EQ(s.truth.people.size(), 1u);
   const PersonTruth& gt = s.truth.people[0];
-  const Eigen::Vector3f axis = (gt.head - gt.feet).normalized();
-  const Eigen::Vector3f across = s.truth.floor.normal.cross(axis);
-  int n = 0, outside = 0;
-  for (std::size_t i = 0; i < s.cloud.points.size(); ++i) {
-    const Point3f& p = s.cloud.points[i];
-    if (!isFinite(p)) continue;
-    if (s.cloud.hit_person[i] == 0) {
-      // Body points are above the floor, near the truth's footprint.
-      const float h = s.truth.floor.signedDistance(p);
-      EXPECT_GT(h, -0.03f);
-      EXPECT_LT(h, 0.45f);
-      // ... and inside the truth's footprint (length x width about the centroid).
-      const Eigen::Vector3f q = p - h * s.truth.floor.normal - gt.center;
-      outside += std::abs(q.dot(axis)) > 0.5f * gt.length + 0.15f ||
-                 std::abs(q.dot(across)) > 0.5f * gt.width + 0.1f;
-      ++n;
-    } else if (i % 97 == 0 && s.cloud.hit_person[i] < 0) {
-      EXPECT_LT(std::abs(s.truth.floor.signedDistance(p)), 0.05f);  // the rest is floor
-    }
-  }
-  ASSERT_GT(n, 1000);
-  EXPECT_LT(outside, n / 100);
+  // Body points are above the floor and inside the truth's footprint (length x width about
+  // the centroid).
+  const check::BodyPoints body = check::bodyPoints(s, 0, 0.15f, 0.1f);
+  ASSERT_GT(body.count, 1000);
+  EXPECT_GT(body.lowest, -0.03f);
+  EXPECT_LT(body.highest, 0.45f);
+  EXPECT_LT(body.outside, body.count / 100);
+  for (std::size_t i = 0; i < s.cloud.points.size(); i += 97)  // the rest is floor
+    if (s.cloud.hit_person[i] < 0 && isFinite(s.cloud.points[i]))
+      EXPECT_LT(std::abs(s.truth.floor.signedDistance(s.cloud.points[i])), 0.05f);
   EXPECT_LT(std::abs(s.truth.floor.signedDistance(gt.head)), 1e-4f);
   EXPECT_NEAR(s.truth.floor.offset, 1.0f, 1e-4f);  // the paper16 camera is 1 m up
   EXPECT_GT(gt.visible, 0.5f);
