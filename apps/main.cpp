@@ -73,9 +73,9 @@ int runDetect(const std::vector<std::string>& inputs, const std::string& config_
 int runSim(const std::string& protocol, int count, std::uint64_t seed, const std::string& out,
            const std::string& mesh_path) {
   sim::Assets assets;
-  if (protocol == "makehuman") {
+  if (protocol == "makehuman" || protocol == "makehuman_lidar") {
     if (mesh_path.empty())
-      throw std::runtime_error("--protocol makehuman needs --mesh PATH/base.obj (MakeHuman's base mesh)");
+      throw std::runtime_error(fmt::format("--protocol {} needs --mesh PATH/base.obj (MakeHuman's base mesh)", protocol));
     assets.human_mesh = std::make_shared<const sim::HumanMesh>(sim::loadMakeHuman(mesh_path));
   }
   fs::create_directories(out);
@@ -193,13 +193,13 @@ int main(int argc, char** argv) {
   int count = 100;
   std::uint64_t seed = 1;
   auto* simc = app.add_subcommand("sim", "render scenes with ground truth (PCD + JSON each)");
-  simc->add_option("--protocol", protocol, "paper16, random, negatives, lidar or makehuman")
+  simc->add_option("--protocol", protocol, "paper16, random, negatives, lidar, makehuman or makehuman_lidar")
       ->check(CLI::IsMember(sim::protocolNames()));
   simc->add_option("--count", count, "number of scenes")->check(CLI::Range(1, 1000000));
   simc->add_option("--seed", seed, "seed of the scene draws");
   simc->add_option("--out", out_dir, "output folder")->required();
   simc->add_option("--mesh", mesh_path,
-                   "makehuman: MakeHuman's base.obj (../shared/data/makehuman-basemesh/base.obj)");
+                   "makehuman*: MakeHuman's base.obj (../shared/data/makehuman-basemesh/base.obj)");
 
   std::string gt_dir, detections_path, json_out, sheet;
   float match_distance = 0.4f, min_visible = 0.5f;

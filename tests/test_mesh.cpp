@@ -147,3 +147,24 @@ TEST(MakeHuman, GroundTruthMatchesRenderedPoints) {
   }
   EXPECT_GE(people, 4);
 }
+
+TEST(MakeHuman, LidarScansHitTheMesh) {
+  if (!fs::exists(kMakeHuman)) GTEST_SKIP() << "skipped: " << kMakeHuman << " is absent (../shared/data)";
+  Assets assets;
+  assets.human_mesh = std::make_shared<const HumanMesh>(loadMakeHuman(kMakeHuman));
+  int scored = 0;
+  for (int index = 0; index < 6; ++index) {
+    const Sample s = generateScene("makehuman_lidar", index, 4, assets);
+    EXPECT_EQ(s.cloud.width, 0);
+    for (int k = 0; k < static_cast<int>(s.truth.people.size()); ++k) {
+      const check::BodyPoints body = check::bodyPoints(s, k, 0.1f, 0.1f);
+      EXPECT_GT(body.lowest, -0.06f);  // LiDAR range noise: 1.5 cm sigma
+      EXPECT_LT(body.highest, 0.38f);
+      EXPECT_LE(body.outside, body.count / 50 + 1);
+      if (s.truth.people[k].visible < 0.5f) continue;
+      EXPECT_GT(body.count, 20);
+      ++scored;
+    }
+  }
+  EXPECT_GE(scored, 3);
+}

@@ -230,13 +230,15 @@ PersonTruth personTruth(const Scene& scene, int person, const Rendering& cloud, 
 }
 
 const std::vector<std::string>& protocolNames() {
-  static const std::vector<std::string> names = {"paper16", "random", "negatives", "lidar", "makehuman"};
+  static const std::vector<std::string> names = {"paper16", "random", "negatives", "lidar", "makehuman",
+                                                  "makehuman_lidar"};
   return names;
 }
 
 Sample generateScene(const std::string& protocol, int index, std::uint64_t seed, const Assets& assets) {
-  if (protocol == "makehuman" && !assets.human_mesh)
-    throw InvalidArgument("protocol makehuman needs the MakeHuman base mesh (Assets::human_mesh)");
+  const bool mesh_people = protocol == "makehuman" || protocol == "makehuman_lidar";
+  if (mesh_people && !assets.human_mesh)
+    throw InvalidArgument(fmt::format("protocol {} needs the MakeHuman base mesh (Assets::human_mesh)", protocol));
   detail::Rng rng(seed * 1000003ull + static_cast<std::uint64_t>(index) * 7919ull +
                   std::hash<std::string>{}(protocol) % 100003ull);
   const CameraModel cam;
@@ -275,9 +277,7 @@ Sample generateScene(const std::string& protocol, int index, std::uint64_t seed,
       for (int k = 0; k < 50 && static_cast<int>(scene.people.size()) < people; ++k) {
         if (!pointInView(rng, cam, mount, 0.3f, where)) continue;
         if (!scene.people.empty() && clearance(scene, where) < 0.45f) continue;
-        scene.people.push_back(assets.human_mesh && protocol == "makehuman"
-                                   ? meshPerson(rng, where, assets.human_mesh)
-                                   : randomPerson(rng, where));
+        scene.people.push_back(mesh_people ? meshPerson(rng, where, assets.human_mesh) : randomPerson(rng, where));
       }
     } else {
       const int decoys = 1 + static_cast<int>(rng.below(2));
@@ -294,7 +294,7 @@ Sample generateScene(const std::string& protocol, int index, std::uint64_t seed,
     }
     return finish(protocol, index, scene, mount, true, cam, {}, seed);
   }
-  if (protocol == "lidar") {
+  if (protocol == "lidar" || protocol == "makehuman_lidar") {
     static const LidarModel models[3] = {LidarModel::uniform(32, -22.5f, 22.5f, 0.2f), LidarModel::os1_64(),
                                          LidarModel::uniform(128, -22.5f, 22.5f, 0.35f)};
     const LidarModel& lidar = models[rng.below(3)];
@@ -309,7 +309,7 @@ Sample generateScene(const std::string& protocol, int index, std::uint64_t seed,
     for (int k = 0; k < 50 && static_cast<int>(scene.people.size()) < people; ++k) {
       const Eigen::Vector2f where = around(2.0f, 10.0f);
       if (!scene.people.empty() && clearance(scene, where) < 0.45f) continue;
-      scene.people.push_back(randomPerson(rng, where));
+      scene.people.push_back(mesh_people ? meshPerson(rng, where, assets.human_mesh) : randomPerson(rng, where));
     }
     const int clutter = static_cast<int>(rng.below(5));
     for (int k = 0; k < clutter; ++k) {
@@ -318,7 +318,7 @@ Sample generateScene(const std::string& protocol, int index, std::uint64_t seed,
     }
     return finish(protocol, index, scene, mount, false, cam, lidar, seed);
   }
-  throw InvalidArgument(fmt::format("unknown protocol '{}' (paper16, random, negatives, lidar, makehuman)", protocol));
+  throw InvalidArgument(fmt::format("unknown protocol '{}' (paper16, random, negatives, lidar, makehuman, makehuman_lidar)", protocol));
 }
 
 }  // namespace gppc::sim

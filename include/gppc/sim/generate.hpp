@@ -40,9 +40,9 @@ struct Assets {
   std::shared_ptr<const HumanMesh> human_mesh;
 };
 
-/// The protocols `gppc sim` knows. `makehuman` is `random` with the people drawn as the
-/// MakeHuman mesh (supine or prone, statures 1.5-1.95 m, builds 0.85-1.25) instead of the
-/// articulated body the templates are made from.
+/// The protocols `gppc sim` knows. `makehuman` is `random` (and `makehuman_lidar` is `lidar`)
+/// with the people drawn as the MakeHuman mesh (supine or prone, statures 1.5-1.95 m, builds
+/// 0.85-1.25) instead of the articulated body the templates are made from.
 [[nodiscard]] const std::vector<std::string>& protocolNames();
 /// Scene `index` of a protocol, deterministic for (protocol, index, seed, assets). Throws
 /// InvalidArgument for an unknown protocol or a missing asset; paper16 has indices 0..15 only.
