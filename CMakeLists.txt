@@ -105,7 +105,16 @@ if(GPPC_BUILD_ROS AND GPPC_BUILD_CLI)
     set_target_properties(gppc_node PROPERTIES CXX_STANDARD 17)
     target_link_libraries(gppc_node PRIVATE gppc_ros)
     gppc_warnings(gppc_node)
-    install(TARGETS gppc_node RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    # The layout ROS 1 tools expect of a package: the node in lib/<package>, package.xml and
+    # launch files in share/<package> (the shipped banks and presets are there too).
+    install(TARGETS gppc_node RUNTIME DESTINATION lib/gppc)
+    install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/gppc)
+    install(FILES ros/launch/gppc.launch DESTINATION ${CMAKE_INSTALL_DATADIR}/gppc/launch)
+    # roslaunch finds a node only under a prefix that holds catkin's marker file (Debian's
+    # catkin adds /usr by itself); catkin writes the same empty file into its install spaces.
+    if(NOT CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+      install(CODE "file(TOUCH \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/.catkin\")")
+    endif()
   else()
     message(STATUS "gppc: roscpp, sensor_msgs or visualization_msgs not found: no ROS node")
   endif()
@@ -141,4 +150,5 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gppcConfig.cmake
 if(GPPC_BUILD_CLI)
   install(TARGETS gppc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(FILES data/templates.txt data/templates_lidar.txt DESTINATION ${CMAKE_INSTALL_DATADIR}/gppc)
+  install(FILES config/xtion.yaml config/lidar.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/gppc/config)
 endif()
