@@ -132,3 +132,16 @@ TEST(Cli, BadConfigIsAnError) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("unknown key"), std::string::npos);
 }
+
+TEST(Cli, MakeHumanProtocolNeedsAReadableMesh) {
+  const std::string dir = ::testing::TempDir() + "/cli_mh";
+  const CliRun none = run("sim --protocol makehuman --count 1 --out " + dir);
+  EXPECT_EQ(none.status, 1);
+  EXPECT_NE(none.err.find("--protocol makehuman needs --mesh"), std::string::npos) << none.err;
+  const std::string bad = ::testing::TempDir() + "/cli_bad.obj";
+  std::ofstream(bad) << "v 0 0 0\nv 1 0\n";
+  const CliRun malformed = run("sim --protocol makehuman_lidar --count 1 --mesh " + bad + " --out " + dir);
+  EXPECT_EQ(malformed.status, 1);
+  EXPECT_NE(malformed.err.find("cli_bad.obj:2: a vertex needs three numbers"), std::string::npos) << malformed.err;
+  EXPECT_FALSE(fs::exists(dir + "/makehuman_lidar_00000.pcd"));
+}
