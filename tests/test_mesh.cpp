@@ -153,7 +153,7 @@ TEST(MakeHuman, LidarScansHitTheMesh) {
   Assets assets;
   assets.human_mesh = std::make_shared<const HumanMesh>(loadMakeHuman(kMakeHuman));
   int scored = 0;
-  for (int index = 0; index < 6; ++index) {
+  for (int index = 0; index < 12; ++index) {
     const Sample s = generateScene("makehuman_lidar", index, 4, assets);
     EXPECT_EQ(s.cloud.width, 0);
     for (int k = 0; k < static_cast<int>(s.truth.people.size()); ++k) {

@@ -190,6 +190,46 @@ void restOnFloor(TriangleMesh& mesh, float max_deg) {
   for (auto& v : mesh.vertices) v.z() -= lowest;
 }
 
+/// A lying body is not rigid: its back, calves and heels sink onto the floor where a laid
+/// standing mesh bridges them (supine, it rests on the buttocks with heels and head 8-9 cm up,
+/// and a low LiDAR sees the floor under its legs). Each 4 cm slice across the long axis (x) is
+/// lowered by the height of its underside, taken from the vertices within `half_band` of the
+/// axis (trunk and legs, not the arms, which move with their slice) and smoothed over 20 cm
+/// (never below the slice's own underside) so that gaps shorter than that (the small of the
+/// back, the neck) partly remain.
+void settleAlongAxis(TriangleMesh& mesh, float half_band) {
+  constexpr float kSlice = 0.04f;
+  constexpr int kSmooth = 2;  // slices on each side of the moving average
+  float lo = kInf, hi = -kInf, mid_y = 0.0f;
+  for (const auto& v : mesh.vertices) lo = std::min(lo, v.x()), hi = std::max(hi, v.x()), mid_y += v.y();
+  mid_y /= static_cast<float>(mesh.vertices.size());
+  const int n = static_cast<int>((hi - lo) / kSlice) + 1;
+  std::vector<float> bottom(n, kInf);
+  const auto slice = [&](float x) { return std::clamp(static_cast<int>((x - lo) / kSlice), 0, n - 1); };
+  for (const auto& v : mesh.vertices)
+    if (std::abs(v.y() - mid_y) <= half_band) bottom[slice(v.x())] = std::min(bottom[slice(v.x())], v.z());
+  for (int i = 1; i < n; ++i)  // slices without trunk or legs take their neighbour's
+    if (!std::isfinite(bottom[i])) bottom[i] = bottom[i - 1];
+  for (int i = n - 2; i >= 0; --i)
+    if (!std::isfinite(bottom[i])) bottom[i] = bottom[i + 1];
+  std::vector<float> smooth(n, 0.0f);
+  for (int i = 0; i < n; ++i) {
+    int count = 0;
+    for (int k = std::max(0, i - kSmooth); k <= std::min(n - 1, i + kSmooth); ++k)
+      if (std::isfinite(bottom[k])) smooth[i] += bottom[k], ++count;
+    // Never below the slice's own underside: no part of the band sinks under the floor.
+    smooth[i] = std::min(count ? smooth[i] / count : 0.0f, bottom[i]);
+  }
+  for (auto& v : mesh.vertices) {  // linear between slice centres
+    const float f = std::clamp((v.x() - lo) / kSlice - 0.5f, 0.0f, static_cast<float>(n - 1));
+    const int i = std::min(static_cast<int>(f), n - 2 < 0 ? 0 : n - 2);
+    const float t = n > 1 ? f - static_cast<float>(i) : 0.0f;
+    // Between slice centres a vertex may come out a little below the floor (and an arm
+    // lower than the trunk beside it): it stops on the floor.
+    v.z() = std::max(0.0f, v.z() - (n > 1 ? (1 - t) * smooth[i] + t * smooth[i + 1] : smooth[0]));
+  }
+}
+
 }  // namespace
 
 LaidMesh layMesh(const HumanMesh& human, const BodyShape& shape, Lying lying) {
@@ -219,6 +259,7 @@ LaidMesh layMesh(const HumanMesh& human, const BodyShape& shape, Lying lying) {
       out.mesh.vertices.emplace_back(along, side, -front);
   }
   restOnFloor(out.mesh, lying == Lying::kProne ? 15.0f : 0.0f);
+  settleAlongAxis(out.mesh, 0.15f * shape.stature / 1.75f);
   Eigen::Vector2f head = Eigen::Vector2f::Zero(), feet = Eigen::Vector2f::Zero();
   int n_head = 0, n_feet = 0;
   for (const auto& v : out.mesh.vertices) {

@@ -38,15 +38,15 @@ struct HumanMesh {
 /// feet toward the head, z up): supine on its back or prone on its front (InvalidArgument for
 /// on the side, where the A-pose's upper arm would stand up). Two joints bend, because a
 /// rigidly laid standing mesh rests on its toes or its hands: the feet turn down at the
-/// ankles (plantar flexion: 40 deg supine, 75 deg prone), and the arms turn at the shoulders into the body's frontal
-/// plane (MakeHuman's A-pose holds the hands 0.3 m in front of the hips), keeping their
-/// angle from the trunk. The
-/// mesh is scaled to `shape.stature` along its height and by `shape.build` across it, and
-/// lies on its lowest point; prone, it is first pitched as a rigid body comes to rest, until
-/// its centre is lowest (chest and knees down; a rigid supine body would rock onto its back
-/// with the legs up, so supine it stays level: buttocks down, heels and head 8-9 cm up).
-/// `head` is the centroid of the top eighth of the body, `feet` that of its lowest 6 %, both
-/// on the floor.
+/// ankles (plantar flexion: 40 deg supine, 75 deg prone), and the arms turn at the shoulders
+/// into the body's frontal plane (MakeHuman's A-pose holds the hands 0.3 m in front of the
+/// hips), keeping their angle from the trunk. The mesh is scaled to `shape.stature` along its
+/// height and by `shape.build` across it, and lies on the floor: prone, it is first pitched as
+/// a rigid body comes to rest, until its centre is lowest (chest and knees down); then, as a
+/// lying body is not rigid, each slice across its long axis sinks until its trunk or legs
+/// touch the floor (a rigidly laid supine mesh rests on its buttocks with heels and head
+/// 8-9 cm up, and a low LiDAR sees the floor under its legs). `head` is the centroid of the
+/// top eighth of the body, `feet` that of its lowest 6 %, both on the floor.
 struct LaidMesh {
   TriangleMesh mesh;
   Eigen::Vector2f head = Eigen::Vector2f::Zero();
