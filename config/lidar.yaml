@@ -3,7 +3,11 @@
 ground:
   up: [0, 0, 1]
   max_tilt_deg: 30      # a LiDAR on a robot is mounted near level
-  distance_threshold: 0.05
+  # 3 cm, with projection.min_height also 3 cm: a lying person's legs are 5-14 cm high, and
+  # a 5 cm band took most of them for floor (seed 5000 lidar and seed 77 makehuman_lidar
+  # scans: recall 0.865 -> 0.904 and 0.795 -> 0.812, axis error on the MakeHuman body 20.5 ->
+  # 10.9 deg, precision 0.935 -> 0.927 and 0.927 -> 0.948; 2.5 cm changed nothing more).
+  distance_threshold: 0.03
   noise_growth: 0       # range noise does not grow with the square of range
 grid:
   cell_size: 0.02
