@@ -797,12 +797,15 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   const float ca = std::cos(seed.axis), sa = std::sin(seed.axis);
   const int half_span = static_cast<int>(std::lround(25.0f / (360.0f / angles)));
 
-  // A body cell earns at most 1, so a template whose reach around the searched positions holds
-  // fewer occupied cells than score_threshold * (its body cells) scores under the threshold
-  // wherever it is seen in full, and is skipped. Not exact: one seen in part is normalised by
-  // its known cells (down to kMinKnown of them) and, with occluded_credit, earns more; it is
-  // one of the approximations measured with the others (see the README). Distances of the
-  // occupied cells from the seed, sorted, give those counts.
+  // A template whose reach around the searched positions holds too few occupied cells to
+  // score the threshold wherever it is placed is skipped. With x occupied cells among its n
+  // body cells, each earning at most 1, and no other known cell (they could only cost), its
+  // score is at most x / sqrt(n * max(x, kMinKnown n)) (the normaliser of placementScoreAt),
+  // times a shape factor of at most 1. Exact without occluded_credit (with it, shadowed cells
+  // earn too). The bound once was x / n, right for a body seen in full only: it skipped
+  // templates over half-seen bodies that would have scored above the bar, which on LiDAR scans
+  // (the near half of a body seen) cost recall, 0.904 against 0.936 at the same threshold on
+  // the seed 5000 lidar scans. Distances of the occupied cells from the seed, sorted, give x.
   const float search_reach = std::max(seed.along, seed.across) + 3.0f;
   const float max_reach = search_reach + max_template_reach;
   std::vector<float> distances;
@@ -819,8 +822,8 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   for (int t = 0; t < static_cast<int>(bank.templates.size()); ++t) {
     const auto within = std::upper_bound(distances.begin(), distances.end(),
                                          search_reach + template_reach[t]) - distances.begin();
-    if (static_cast<float>(within) < config.score_threshold * static_cast<float>(fine[t][0].body.size()))
-      continue;
+    const float occupied = static_cast<float>(within), n = static_cast<float>(fine[t][0].body.size());
+    if (occupied / std::sqrt(n * std::max(occupied, kMinKnown * n)) < config.score_threshold) continue;
     std::vector<int> angle_set;
     if (seed.elongated) {
       const float base = seed.axis - template_axis[t];

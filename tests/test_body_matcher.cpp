@@ -247,6 +247,31 @@ TEST(BodyMatcher, OnlyShadowsOfLowThingsEarnCredit) {
   EXPECT_FLOAT_EQ(scoreAtTruth(crediting, tall, centre), scoreAtTruth(plain, tall, centre));
 }
 
+TEST(BodyMatcher, AHalfSeenBodyAboveTheBarIsNotSkipped) {
+  // Hidden toward the sensor (no shadow credit), 40 % of the body is unknown. Normalised by
+  // its known cells, the seen part scores more than its share of occupied cells: set the bar
+  // just above that share, and the search must not skip the template for having too few
+  // occupied cells within reach (it once did: its bound was that share).
+  TemplateBank bank = makeDefaultTemplateBank(0.02f, std::vector<float>{1.85f});
+  bank.templates.resize(1);  // the body's own template: a shorter one could stand in for it
+  Eigen::Vector2f centre;
+  const GridMap g = partSeenBody(-1.0f, &centre);
+  int occupied = 0;
+  for (const auto o : g.occupied) occupied += o;
+  const float share = static_cast<float>(occupied) / static_cast<float>(bank.templates[0].area());
+  MatchConfig config;
+  const Eigen::Vector2f axis = bank.templates[0].head - bank.templates[0].feet;
+  const float rotation = float(M_PI) / 4.0f - std::atan2(axis.y(), axis.x());
+  const Eigen::Vector2f cell = g.toCell(centre);
+  const float at_truth = BodyMatcher(bank, config).scoreAt(g, 0, rotation, std::round(cell.x()), std::round(cell.y()));
+  ASSERT_GT(at_truth, share + 0.05f) << "the case needs a score above the occupied share";
+  config.score_threshold = share + 0.03f;
+  const auto found = BodyMatcher(bank, config).match(g);
+  ASSERT_EQ(found.size(), 1u) << "share " << share << ", score at the truth " << at_truth;
+  EXPECT_GE(found[0].score, config.score_threshold);
+  EXPECT_LT((found[0].center - centre).norm(), 0.5f);
+}
+
 TEST(TemplateBank, StaturesChooseTheBodies) {
   const TemplateBank tall = makeDefaultTemplateBank(0.02f, std::vector<float>{1.85f});
   const TemplateBank both = makeDefaultTemplateBank(0.02f);
