@@ -31,19 +31,24 @@ BodyPose jitteredPose(detail::Rng& rng, float jitter) {
   return p;
 }
 
+/// The person moved so that its footprint's centre lies at `where` (its body origin shifted
+/// by the offset of that centre).
+Person centredAt(Person person, const Eigen::Vector2f& where) {
+  const PlacedBody placed = placeBody(person);
+  person.position = where - (placed.center - person.position);
+  return person;
+}
+
 Person randomPerson(detail::Rng& rng, Eigen::Vector2f where) {
   Person person;
   person.shape.stature = static_cast<float>(rng.uniform(1.5, 1.95));
   person.shape.build = static_cast<float>(rng.uniform(0.85, 1.25));
   person.pose = jitteredPose(rng, 10.0f);
   person.yaw = static_cast<float>(rng.uniform(0.0, 2.0 * M_PI));
-  // `where` is the wanted footprint centre: shift the body origin accordingly.
-  const PlacedBody placed = placeBody(person);
-  person.position = where - (placed.center - person.position);
-  return person;
+  return centredAt(std::move(person), where);
 }
 
-/// The MakeHuman mesh laid supine or prone (its arms stay in the A-pose of the mesh).
+/// The MakeHuman mesh laid supine or prone (layMesh: its arms keep the A-pose's angle).
 Person meshPerson(detail::Rng& rng, Eigen::Vector2f where, std::shared_ptr<const HumanMesh> mesh) {
   Person person;
   person.mesh = std::move(mesh);
@@ -53,9 +58,7 @@ Person meshPerson(detail::Rng& rng, Eigen::Vector2f where, std::shared_ptr<const
   person.pose.lying = prone ? Lying::kProne : Lying::kSupine;
   person.pose.name = prone ? "makehuman_prone" : "makehuman_supine";
   person.yaw = static_cast<float>(rng.uniform(0.0, 2.0 * M_PI));
-  const PlacedBody placed = placeBody(person);
-  person.position = where - (placed.center - person.position);
-  return person;
+  return centredAt(std::move(person), where);
 }
 
 /// Floor point seen at pixel (u, v), or nothing when that ray does not reach the floor.
@@ -260,9 +263,7 @@ Sample generateScene(const std::string& protocol, int index, std::uint64_t seed,
     Person person;
     person.pose = standardPoses().front();
     person.yaw = headings[index % 4] * kDeg;
-    const PlacedBody placed = placeBody(person);
-    person.position = centre - (placed.center - person.position);
-    scene.people.push_back(person);
+    scene.people.push_back(centredAt(std::move(person), centre));
     return finish(protocol, index, scene, mount, true, cam, {}, seed);
   }
   if (protocol == "random" || protocol == "negatives" || protocol == "makehuman") {

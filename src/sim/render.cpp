@@ -202,7 +202,7 @@ float SceneRaycaster::cast(const Eigen::Vector3f& origin, const Eigen::Vector3f&
 
 Rendering renderCamera(const Scene& scene, const CameraModel& cam, const Mount& mount,
                        std::uint64_t seed) {
-  const SceneRaycaster prepared(scene);
+  const SceneRaycaster rays(scene);
   Rendering out;
   out.width = cam.width;
   out.height = cam.height;
@@ -217,7 +217,7 @@ Rendering renderCamera(const Scene& scene, const CameraModel& cam, const Mount& 
       const Eigen::Vector3f ray((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0f);
       const float len = ray.norm();
       const std::size_t i = static_cast<std::size_t>(v) * cam.width + u;
-      const float t = prepared.cast(origin, R * (ray / len), &out.hit_person[i]);
+      const float t = rays.cast(origin, R * (ray / len), &out.hit_person[i]);
       depth[i] = t / len;  // z of the hit in the optical frame
     }
   detail::Rng rng(seed);
@@ -263,7 +263,7 @@ LidarModel LidarModel::os1_64() { return uniform(64, -16.6f, 16.6f, 0.35f); }
 
 Rendering renderLidar(const Scene& scene, const LidarModel& lidar, const Mount& mount,
                       std::uint64_t seed) {
-  const SceneRaycaster prepared(scene);
+  const SceneRaycaster rays(scene);
   Rendering out;
   out.T_world_sensor = lidarPose(mount);
   const Eigen::Matrix3f R = out.T_world_sensor.linear();
@@ -276,7 +276,7 @@ Rendering renderLidar(const Scene& scene, const LidarModel& lidar, const Mount& 
       const Eigen::Vector3f dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
                                 std::sin(el));
       int who = -1;
-      const float t = prepared.cast(origin, R * dir, &who);
+      const float t = rays.cast(origin, R * dir, &who);
       if (rng.chance(lidar.dropout) || !std::isfinite(t)) continue;
       const float r = t + lidar.range_noise * static_cast<float>(rng.normal());
       if (r < lidar.min_range || r > lidar.max_range) continue;
