@@ -162,19 +162,28 @@ int Footprint::area() const {
   return static_cast<int>(std::count_if(height.begin(), height.end(), [](float h) { return h > 0; }));
 }
 
-Footprint rasterizeFootprint(const std::vector<Capsule>& capsules, float cell) {
+Footprint Footprint::covering(const Eigen::Vector2f& lo, const Eigen::Vector2f& hi, float cell) {
   Footprint fp;
   fp.cell = cell;
-  if (capsules.empty()) return fp;
+  fp.lo = (lo / cell).array().floor().matrix() * cell - Eigen::Vector2f::Constant(cell);
+  fp.cols = static_cast<int>(std::ceil((hi.x() - fp.lo.x()) / cell)) + 1;
+  fp.rows = static_cast<int>(std::ceil((hi.y() - fp.lo.y()) / cell)) + 1;
+  fp.height.assign(static_cast<std::size_t>(fp.cols) * fp.rows, 0.0f);
+  return fp;
+}
+
+Footprint rasterizeFootprint(const std::vector<Capsule>& capsules, float cell) {
+  if (capsules.empty()) {
+    Footprint none;
+    none.cell = cell;
+    return none;
+  }
   Eigen::Vector2f lo(1e9f, 1e9f), hi(-1e9f, -1e9f);
   for (const auto& c : capsules) {
     lo = lo.cwiseMin(c.a.head<2>().cwiseMin(c.b.head<2>()) - Eigen::Vector2f::Constant(c.radius));
     hi = hi.cwiseMax(c.a.head<2>().cwiseMax(c.b.head<2>()) + Eigen::Vector2f::Constant(c.radius));
   }
-  fp.lo = (lo / cell).array().floor().matrix() * cell - Eigen::Vector2f::Constant(cell);
-  fp.cols = static_cast<int>(std::ceil((hi.x() - fp.lo.x()) / cell)) + 1;
-  fp.rows = static_cast<int>(std::ceil((hi.y() - fp.lo.y()) / cell)) + 1;
-  fp.height.assign(static_cast<std::size_t>(fp.cols) * fp.rows, 0.0f);
+  Footprint fp = Footprint::covering(lo, hi, cell);
   for (const auto& c : capsules) {
     const Eigen::Vector2f a = c.a.head<2>(), ab = c.b.head<2>() - a;
     const float len2 = ab.squaredNorm();

@@ -61,6 +61,9 @@ struct Footprint {
   std::vector<float> height;                     ///< row-major, rows x cols
   [[nodiscard]] Eigen::Vector2f centroid() const;
   [[nodiscard]] int area() const;
+  /// Empty (all 0) cells covering [lo, hi] with one cell of margin, aligned to multiples of
+  /// `cell`: the canvas of rasterizeFootprint and of the simulator's meshes.
+  [[nodiscard]] static Footprint covering(const Eigen::Vector2f& lo, const Eigen::Vector2f& hi, float cell);
 };
 [[nodiscard]] Footprint rasterizeFootprint(const std::vector<Capsule>& capsules, float cell);
 

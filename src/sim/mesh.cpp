@@ -273,15 +273,14 @@ LaidMesh layMesh(const HumanMesh& human, const BodyShape& shape, Lying lying) {
 }
 
 Footprint rasterizeMesh(const TriangleMesh& mesh, float cell) {
-  Footprint fp;
-  fp.cell = cell;
-  if (mesh.vertices.empty()) return fp;
+  if (mesh.vertices.empty()) {
+    Footprint none;
+    none.cell = cell;
+    return none;
+  }
   Eigen::Vector2f lo(kInf, kInf), hi(-kInf, -kInf);
   for (const auto& v : mesh.vertices) lo = lo.cwiseMin(v.head<2>()), hi = hi.cwiseMax(v.head<2>());
-  fp.lo = (lo / cell).array().floor().matrix() * cell - Eigen::Vector2f::Constant(cell);
-  fp.cols = static_cast<int>(std::ceil((hi.x() - fp.lo.x()) / cell)) + 1;
-  fp.rows = static_cast<int>(std::ceil((hi.y() - fp.lo.y()) / cell)) + 1;
-  fp.height.assign(static_cast<std::size_t>(fp.cols) * fp.rows, 0.0f);
+  Footprint fp = Footprint::covering(lo, hi, cell);
   const auto at = [&](int c, int r) -> float& { return fp.height[static_cast<std::size_t>(r) * fp.cols + c]; };
   for (const auto& t : mesh.triangles) {
     const Eigen::Vector3f &a = mesh.vertices[t(0)], &b = mesh.vertices[t(1)], &c = mesh.vertices[t(2)];
