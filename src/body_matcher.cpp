@@ -804,7 +804,7 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   // times a shape factor of at most 1. Exact without occluded_credit (with it, shadowed cells
   // earn too). The bound once was x / n, right for a body seen in full only: it skipped
   // templates over half-seen bodies that would have scored above the bar, which on LiDAR scans
-  // (the near half of a body seen) cost recall, 0.904 against 0.936 at the same threshold on
+  // (the near half of a body seen) cost recall, 0.904 against 0.933 at the same threshold on
   // the seed 5000 lidar scans. Distances of the occupied cells from the seed, sorted, give x.
   const float search_reach = std::max(seed.along, seed.across) + 3.0f;
   const float max_reach = search_reach + max_template_reach;
