@@ -5,14 +5,10 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <thread>
-#include <tuple>
-#include <type_traits>
 #include <unordered_map>
-#if defined(__SSE__)
-#include <xmmintrin.h>
-#endif
 
 #include <fmt/format.h>
 
@@ -47,8 +43,8 @@ constexpr float kSliceMinArea = 0.003f;   // a slice counts when this much of it
 constexpr float kFlatRelief = 0.004f;     // spread of slice tops of an extruded shape (box, carpet, bench) [m]
 constexpr float kBodyRelief = 0.012f;     // ... and the spread from which a shape counts as a body [m]
 constexpr int kMaxSlices = 32;
-constexpr int kScreenStride = 8;          // placements are screened on 1 body cell in 8
-constexpr int kRingSampleStride = 4;      // ... and bounded with 1 ring cell in 4
+constexpr int kScreenRows = 4;            // placements are screened on 1 template row in 4, and the
+                                          // ring's cost is bounded from 1 ring row in 4
 // A placement whose sample scores under this share of the bar is dropped. An approximation
 // (the sample is an estimate): on 127 scenes (seed 5000 and real) it changes no detection.
 constexpr float kCoarseScreen = 0.8f;
@@ -60,74 +56,91 @@ constexpr float kMaxShadow = 3.0f;        // longest shadow followed [m]
 
 enum : std::uint8_t { kUnknown = 0, kOccupied = 1, kFree = 2, kNearFree = 3, kOccluded = 4 };
 
-struct BodyCell {
+/// kLanes cells along one grid row from offset (dc, dr) of the placement's cell, the first
+/// `lanes` of them template cells (a run of template cells along a row is cut into blocks).
+struct Block {
   std::int16_t dc, dr;
-  float h;
+  std::uint8_t lanes;
 };
-struct RingCell {
-  std::int16_t dc, dr;
-};
+/// A template rotated and sampled on one level's cells, as blocks of cells along the grid's
+/// rows, so that the matcher reads the grid four contiguous cells at a time.
 struct Rotated {
-  std::vector<BodyCell> body;
-  std::vector<std::uint8_t> slice;  // of each body cell: its kSliceLength slice along the long axis
-  std::vector<RingCell> ring;
+  std::vector<Block> body;          // the screening sample's blocks first (rows dr = 0 mod kScreenRows)
+  std::vector<float> h;             // expected height of each block's cells, kLanes a block
+  std::vector<std::uint8_t> slice;  // ... and its kSliceLength slice along the long axis
+  std::vector<Block> ring;          // the ring's blocks, its sample first
+  std::size_t cells = 0;            // body cells
+  std::size_t screen_blocks = 0, screen_cells = 0;  // blocks and body cells of the screening sample
+  std::size_t ring_screen_blocks = 0;
   int slices = 0;
   int slice_min_cells = 1;  // occupied cells that make a slice count
-  std::size_t screen_cells = 0;  // body cells of the screening sample (the first ones)
-  std::size_t ring_screen_cells = 0;  // ring cells of the sample (the first ones)
-  int lo_dc = 0, hi_dc = 0, lo_dr = 0, hi_dr = 0;  // bounding box of body and ring offsets
+  // Bounding box of the cells read (a block's unused lanes included).
+  int lo_dc = 0, hi_dc = 0, lo_dr = 0, hi_dr = 0;
 };
 
 /// Height of a cell that is not occupied, far from any template height: it earns no height
 /// credit, so that the matcher's inner loop needs no branch on the state.
 constexpr float kNoHeight = 1e4f;
 
-/// The grid at one resolution, as cell states and heights, and packed for the matcher's
-/// inner loop: one memory access per template cell, and no branch on the cell's state.
+/// Four floats, as one SSE register (NEON on ARM): GCC's portable vector extension.
+constexpr int kLanes = 4;
+using Lanes = float __attribute__((vector_size(16)));
+
+inline Lanes loadLanes(const float* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline float sumOfLanes(Lanes v) { return (v[0] + v[1]) + (v[2] + v[3]); }
+/// max(v, 0) lane by lane, without a branch (maxps).
+inline Lanes positivePart(Lanes v) {
+  const Lanes zero{};
+  return v > zero ? v : zero;
+}
+inline Lanes absOf(Lanes v) { return v < Lanes{} ? -v : v; }
+
+/// The grid at one resolution, as cell states and heights, and laid out for the matcher's
+/// inner loop: one array per quantity, so that a run of template cells reads contiguous
+/// memory, and no branch on the cell's state.
 struct LevelMap {
   int cols = 0, rows = 0;
   std::vector<std::uint8_t> state;
   std::vector<float> height;
-  struct Packed {
-    float height;    // where occupied, else kNoHeight
-    float evidence;  // what a body cell here adds to the score's sum, before the height credit
-    std::uint8_t known, occupied;
-  };
-  /// The packed cells, with a margin of `pad` off-grid cells on every side so that placements
-  /// near the edge need no bounds checks: cell (x, y) is cells[(y + pad) * stride + x + pad].
-  std::vector<Packed> cells;
+  /// Per cell, with a margin of `pad` off-grid cells on every side so that placements near the
+  /// edge need no bounds checks: cell (x, y) is at (y + pad) * stride + x + pad.
+  std::vector<float> top;       // height where occupied, else kNoHeight
+  std::vector<float> evidence;  // what a body cell here adds to the score's sum, before the height credit
+  std::vector<float> known;     // 1 where seen (occupied or free), else 0
+  std::vector<float> occupied;  // 1 where occupied, else 0
   int pad = 0, stride = 0;
   float occluded_credit = 0.0f;  // what a body cell in the shadow of an obstacle earns
   void pack(int margin);
+  [[nodiscard]] std::ptrdiff_t at(int x, int y) const {
+    return static_cast<std::ptrdiff_t>(y + pad) * stride + x + pad;
+  }
 };
-
-/// max(v, 0) without a branch: compilers turn std::max into a jump here, which the mixed cells
-/// of a placement mispredict (about a third of the matcher's time on this machine).
-inline float positivePart(float v) {
-#if defined(__SSE__)
-  return _mm_cvtss_f32(_mm_max_ss(_mm_set_ss(v), _mm_setzero_ps()));
-#else
-  return v > 0.0f ? v : 0.0f;
-#endif
-}
-
-/// A cell off the grid: unknown.
-constexpr LevelMap::Packed kOffGrid{kNoHeight, 0.0f, 0, 0};
 
 void LevelMap::pack(int margin) {
   // By state: kUnknown, kOccupied, kFree, kNearFree, kOccluded (see placementScore()).
-  const float evidence[] = {0.0f, kOccupiedBase, -kFreePenalty, -kNearFreePenalty, occluded_credit};
+  const float evidence_of[] = {0.0f, kOccupiedBase, -kFreePenalty, -kNearFreePenalty, occluded_credit};
   pad = margin;
   stride = cols + 2 * pad;
-  cells.assign(static_cast<std::size_t>(stride) * (rows + 2 * pad), kOffGrid);
+  // kLanes extra cells at the end: the last run's block may read past the last row's margin.
+  const std::size_t size = static_cast<std::size_t>(stride) * (rows + 2 * pad) + kLanes;
+  top.assign(size, kNoHeight);
+  evidence.assign(size, 0.0f);
+  known.assign(size, 0.0f);
+  occupied.assign(size, 0.0f);
   for (int y = 0; y < rows; ++y)
     for (int x = 0; x < cols; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * cols + x;
       const std::uint8_t st = state[i];
-      const bool occupied = st == kOccupied;
-      cells[static_cast<std::size_t>(y + pad) * stride + x + pad] = {
-          occupied ? height[i] : kNoHeight, evidence[st],
-          static_cast<std::uint8_t>(st != kUnknown && st != kOccluded), static_cast<std::uint8_t>(occupied)};
+      const std::ptrdiff_t j = at(x, y);
+      const bool occ = st == kOccupied;
+      top[j] = occ ? height[i] : kNoHeight;
+      evidence[j] = evidence_of[st];
+      known[j] = st != kUnknown && st != kOccluded;
+      occupied[j] = occ;
     }
 }
 
@@ -149,26 +162,6 @@ std::vector<std::uint8_t> dilate(const std::vector<std::uint8_t>& in, int cols, 
   std::vector<std::uint8_t> out;
   dilateInto(in, cols, rows, r, out);
   return out;
-}
-
-/// Reorders the vectors (of one length) so that every stride-th element comes first, then the
-/// rest phase by phase: a sample spread over the whole. Returns the sample's size.
-template <typename... V>
-std::size_t sampleFirst(int stride, std::vector<V>&... vectors) {
-  const std::size_t n = std::get<0>(std::tie(vectors...)).size();
-  std::vector<std::size_t> order;
-  order.reserve(n);
-  for (int phase = 0; phase < stride; ++phase)
-    for (std::size_t i = static_cast<std::size_t>(phase); i < n; i += static_cast<std::size_t>(stride))
-      order.push_back(i);
-  const auto permute = [&order](auto& v) {
-    std::remove_reference_t<decltype(v)> reordered;
-    reordered.reserve(v.size());
-    for (const std::size_t i : order) reordered.push_back(v[i]);
-    v = std::move(reordered);
-  };
-  (permute(vectors), ...);
-  return (n + static_cast<std::size_t>(stride) - 1) / static_cast<std::size_t>(stride);
 }
 
 /// Template t rotated by theta, sampled on cells of size `cell` (nearest source cell). Its
@@ -200,27 +193,42 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   const auto near = dilate(body, side, side, ring);
   Rotated out;
   out.slice_min_cells = std::max(2, static_cast<int>(std::lround(kSliceMinArea / (cell * cell))));
-  for (int dr = -R; dr <= R; ++dr)
-    for (int dc = -R; dc <= R; ++dc) {
-      const std::size_t i = static_cast<std::size_t>(dr + R) * side + (dc + R);
-      if (body[i]) {
-        out.body.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr), canvas[i]});
-        out.slice.push_back(slice[i]);
-        out.slices = std::max(out.slices, slice[i] + 1);
-      } else if (near[i]) {
-        out.ring.push_back({static_cast<std::int16_t>(dc), static_cast<std::int16_t>(dr)});
+  // The runs of the cells where `is` holds along each row, every kScreenRows-th row first (the
+  // screening sample, spread over the whole body at any rotation), then the other rows phase by
+  // phase, cut into blocks; `add` takes each block's kLanes cells (-1: an unused lane).
+  const auto blocksOf = [&](const auto& is, std::vector<Block>& blocks, std::size_t& sample_blocks,
+                            std::size_t& cells, std::size_t& sample_cells, const auto& add) {
+    for (int phase = 0; phase < kScreenRows; ++phase) {
+      for (int dr = -R; dr <= R; ++dr) {
+        if (((dr % kScreenRows) + kScreenRows) % kScreenRows != phase) continue;
+        const auto index = [&](int dc) { return static_cast<std::ptrdiff_t>(dr + R) * side + (dc + R); };
+        for (int dc = -R; dc <= R; ++dc) {
+          if (!is(index(dc))) continue;
+          const int from = dc;
+          while (dc <= R && is(index(dc))) ++dc;
+          for (int k = from; k < dc; k += kLanes) {
+            const int lanes = std::min(kLanes, dc - k);
+            blocks.push_back({static_cast<std::int16_t>(k), static_cast<std::int16_t>(dr),
+                              static_cast<std::uint8_t>(lanes)});
+            for (int i = 0; i < kLanes; ++i) add(i < lanes ? index(k + i) : -1);
+            out.lo_dc = std::min(out.lo_dc, k), out.hi_dc = std::max(out.hi_dc, k + kLanes - 1);
+            out.lo_dr = std::min(out.lo_dr, dr), out.hi_dr = std::max(out.hi_dr, dr);
+          }
+          cells += static_cast<std::size_t>(dc - from);
+        }
       }
+      if (phase == 0) sample_blocks = blocks.size(), sample_cells = cells;
     }
-  // Every kScreenStride-th body cell first: a sample spread over the whole body, for screening;
-  // and every kRingSampleStride-th ring cell, for the bound.
-  out.screen_cells = sampleFirst(kScreenStride, out.body, out.slice);
-  out.ring_screen_cells = sampleFirst(kRingSampleStride, out.ring);
-  const auto extend = [&out](int dc, int dr) {
-    out.lo_dc = std::min(out.lo_dc, dc), out.hi_dc = std::max(out.hi_dc, dc);
-    out.lo_dr = std::min(out.lo_dr, dr), out.hi_dr = std::max(out.hi_dr, dr);
   };
-  for (const BodyCell& b : out.body) extend(b.dc, b.dr);
-  for (const RingCell& r : out.ring) extend(r.dc, r.dr);
+  blocksOf([&body](std::ptrdiff_t i) { return body[i] != 0; }, out.body, out.screen_blocks, out.cells,
+           out.screen_cells, [&](std::ptrdiff_t i) {
+             out.h.push_back(i < 0 ? 0.0f : canvas[i]);
+             out.slice.push_back(i < 0 ? 0 : slice[i]);
+             if (i >= 0) out.slices = std::max(out.slices, slice[i] + 1);
+           });
+  std::size_t ring_cells = 0, ring_sample_cells = 0;
+  blocksOf([&](std::ptrdiff_t i) { return near[i] != 0 && !body[i]; }, out.ring, out.ring_screen_blocks,
+           ring_cells, ring_sample_cells, [](std::ptrdiff_t) {});
   return out;
 }
 
@@ -283,7 +291,7 @@ float reliefOf(const std::array<float, kMaxSlices>& top, const std::array<int, k
 template <bool kInside>
 float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, float prune_below,
                        float screen_below) {
-  const float n = static_cast<float>(t.body.size());
+  const float n = static_cast<float>(t.cells);
   // The normaliser of a sum over `known` known body cells (see above).
   const float min_known = kMinKnown * n;
   const auto normFor = [n, min_known](float known) { return std::sqrt(n * std::max(known, min_known)); };
@@ -296,82 +304,91 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
     const auto at = [&](float x) { return (s + x + occluded_credit * (rem - x)) / normFor(kn + x); };
     return std::max({at(0.0f), at(std::clamp(min_known - kn, 0.0f, rem)), at(rem)});
   };
-  // Inside the grid (the placement's bounding box checked once by the caller) a cell is read
-  // without bounds checks.
-  const LevelMap::Packed* cells = m.cells.data();
-  const std::ptrdiff_t stride = m.stride;
-  const std::ptrdiff_t origin = (row + m.pad) * stride + col + m.pad;
-  const auto cellAt = [&](int dc, int dr) -> const LevelMap::Packed& {
+  // A block's four cells of one of the level's arrays. Inside the grid (the placement's
+  // bounding box checked once by the caller) they are read without bounds checks; outside, a
+  // cell off the grid reads `off` (unknown).
+  const std::ptrdiff_t origin = m.at(col, row);
+  const auto cellsOf = [&](const std::vector<float>& a, const Block& b, float off) -> Lanes {
     if constexpr (kInside) {
-      return cells[origin + dr * stride + dc];
+      return loadLanes(a.data() + origin + static_cast<std::ptrdiff_t>(b.dr) * m.stride + b.dc);
     } else {
-      const int x = col + dc, y = row + dr;
-      if (x < 0 || y < 0 || x >= m.cols || y >= m.rows) return kOffGrid;
-      return cells[origin + dr * stride + dc];
+      Lanes v;
+      for (int i = 0; i < kLanes; ++i) {
+        const int x = col + b.dc + i, y = row + b.dr;
+        v[i] = x < 0 || y < 0 || x >= m.cols || y >= m.rows ? off : a[static_cast<std::size_t>(m.at(x, y))];
+      }
+      return v;
     }
   };
-  // 1. The sum and the known cells, branch-free: a cell's evidence by state is packed, and a
-  //    cell that is not occupied has a height that earns no credit.
-  float sum = 0.0f;
-  int known = 0;
+  // Lane masks of a block, by the number of template cells it holds.
+  static constexpr Lanes kUsed[kLanes + 1] = {{0, 0, 0, 0}, {1, 0, 0, 0}, {1, 1, 0, 0}, {1, 1, 1, 0}, {1, 1, 1, 1}};
   // Occupied ring cells cost kRingPenalty each, whatever the body cells turn out to be: once a
   // placement passes the screen, those of the ring's sample are counted and the bound subtracts
   // their cost (the rest can only add to it). A placement off a body's axis has parts of the body
   // in its ring, and is pruned there and then.
   const auto ringPenalty = [&](std::size_t from, std::size_t to) {
-    int occupied_ring = 0;
-    for (std::size_t i = from; i < to; ++i) occupied_ring += cellAt(t.ring[i].dc, t.ring[i].dr).occupied;
-    return kRingPenalty * static_cast<float>(occupied_ring);
+    Lanes occupied{};
+    for (std::size_t i = from; i < to; ++i) occupied += kUsed[t.ring[i].lanes] * cellsOf(m.occupied, t.ring[i], 0.0f);
+    return kRingPenalty * sumOfLanes(occupied);
   };
+  // 1. The sum and the known cells, four cells at a time and branch-free: a cell's evidence by
+  //    state is laid out, and a cell that is not occupied has a height that earns no credit.
+  //    Checked between chunks of blocks: the screen after the sample, the bound every 64 cells.
+  Lanes sum_lanes{}, known_lanes{};
+  const Lanes one{1, 1, 1, 1};
+  const Lanes weight = one * kHeightWeight, inv_tolerance = one * (1.0f / kHeightTolerance);
+  const Block* blocks = t.body.data();
+  const float* expected = t.h.data();
   float ring = 0.0f;
   bool ring_counted = false;
-  // In runs between the checks (the screen at t.screen_cells, the bound every 64 cells), so that
-  // the inner loop carries no tests.
-  const BodyCell* body = t.body.data();
-  const std::size_t cells_total = t.body.size();
   const bool screening = screen_below > 0.0f;
-  const std::size_t ring_from = screening ? t.screen_cells : 0;
-  std::size_t k = 0;
-  while (k < cells_total) {
-    std::size_t stop = std::min(cells_total, (k | 63) + 1);
-    const bool screen_now = screening && k < t.screen_cells && t.screen_cells <= stop;
-    if (screen_now) stop = t.screen_cells;
-    for (; k < stop; ++k) {
-      const BodyCell& b = body[k];
-      const LevelMap::Packed& c = cellAt(b.dc, b.dr);
-      sum += c.evidence + kHeightWeight * positivePart(1.0f - std::abs(c.height - b.h) * (1.0f / kHeightTolerance));
-      known += c.known;
+  const std::size_t total = t.body.size();
+  constexpr std::size_t kChunk = 64 / kLanes;
+  std::size_t done = 0;  // body cells summed
+  for (std::size_t i = 0; i < total;) {
+    const bool sample_now = screening && i < t.screen_blocks;
+    const std::size_t stop = sample_now ? t.screen_blocks : std::min(total, i + kChunk);
+    for (; i < stop; ++i) {
+      const Block& b = blocks[i];
+      const Lanes used = kUsed[b.lanes];
+      const Lanes top = cellsOf(m.top, b, kNoHeight);
+      const Lanes credit = positivePart(one - absOf(top - loadLanes(expected + kLanes * i)) * inv_tolerance);
+      sum_lanes += used * (cellsOf(m.evidence, b, 0.0f) + weight * credit);
+      known_lanes += used * cellsOf(m.known, b, 0.0f);
+      done += b.lanes;
     }
-    if (screen_now) {
+    const float sum = sumOfLanes(sum_lanes), known = sumOfLanes(known_lanes);
+    if (sample_now) {
       // The sample's score, as if the rest of the body looked the same.
-      const float f = n / static_cast<float>(k);
-      if (f * sum / normFor(f * static_cast<float>(known)) < screen_below) return -1.0f;
+      const float f = n / static_cast<float>(done);
+      if (f * sum / normFor(f * known) < screen_below) return -1.0f;
     }
-    if (!ring_counted && k >= ring_from) ring = ringPenalty(0, t.ring_screen_cells), ring_counted = true;
-    if ((ring_counted || (k & 63) == 0) &&
-        boundOf(sum - ring, static_cast<float>(known), n - static_cast<float>(k)) < prune_below)
-      return -1.0f;
+    if (!ring_counted) ring = ringPenalty(0, t.ring_screen_blocks), ring_counted = true;
+    if (boundOf(sum - ring, known, n - static_cast<float>(done)) < prune_below) return -1.0f;
   }
-  if (!ring_counted) ring = ringPenalty(0, t.ring_screen_cells);
-  sum -= ring + ringPenalty(t.ring_screen_cells, t.ring.size());
-  const float norm = normFor(static_cast<float>(known));
+  if (!ring_counted) ring = ringPenalty(0, t.ring_screen_blocks);
+  const float sum = sumOfLanes(sum_lanes) - (ring + ringPenalty(t.ring_screen_blocks, t.ring.size()));
+  const float norm = normFor(sumOfLanes(known_lanes));
   if (prune_below > 0.0f && sum < prune_below * norm) return -1.0f;
   if (sum <= 0.0f) return 0.0f;
   // 2. The shape factor, from the occupied cells (a second pass: most placements do not get
-  //    this far). A cell that is not occupied adds zeros.
+  //    this far).
   float sh = 0, sH = 0, shh = 0, sHH = 0, shH = 0;
   int occupied = 0;
   std::array<float, kMaxSlices> slice_top{};
   std::array<int, kMaxSlices> slice_cells{};
-  for (std::size_t i = 0; i < cells_total; ++i) {
-    const BodyCell& b = body[i];
-    const LevelMap::Packed& c = cellAt(b.dc, b.dr);
-    const float w = c.occupied;
-    const float h = w * c.height, bh = w * b.h;
-    sh += bh, sH += h, shh += bh * b.h, sHH += h * h, shH += bh * h;
-    slice_top[t.slice[i]] = std::max(slice_top[t.slice[i]], h);
-    slice_cells[t.slice[i]] += c.occupied;
-    occupied += c.occupied;
+  for (std::size_t i = 0; i < total; ++i) {
+    const Lanes w = kUsed[blocks[i].lanes] * cellsOf(m.occupied, blocks[i], 0.0f);
+    const Lanes top = cellsOf(m.top, blocks[i], kNoHeight);
+    for (int j = 0; j < kLanes; ++j) {
+      if (w[j] == 0.0f) continue;
+      const float bh = t.h[kLanes * i + j], h = top[j];
+      const std::uint8_t s = t.slice[kLanes * i + j];
+      sh += bh, sH += h, shh += bh * bh, sHH += h * h, shH += bh * h;
+      slice_top[s] = std::max(slice_top[s], h);
+      ++slice_cells[s];
+      ++occupied;
+    }
   }
   if (occupied < 3) return 0.0f;
   const double o = occupied;
@@ -822,7 +839,7 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   for (int t = 0; t < static_cast<int>(bank.templates.size()); ++t) {
     const auto within = std::upper_bound(distances.begin(), distances.end(),
                                          search_reach + template_reach[t]) - distances.begin();
-    const float occupied = static_cast<float>(within), n = static_cast<float>(fine[t][0].body.size());
+    const float occupied = static_cast<float>(within), n = static_cast<float>(fine[t][0].cells);
     if (occupied / std::sqrt(n * std::max(occupied, kMinKnown * n)) < config.score_threshold) continue;
     std::vector<int> angle_set;
     if (seed.elongated) {
