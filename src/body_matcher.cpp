@@ -103,11 +103,12 @@ inline Lanes absOf(Lanes v) { return v < Lanes{} ? -v : v; }
 /// inner loop: one array per quantity, so that a run of template cells reads contiguous
 /// memory, and no branch on the cell's state.
 struct LevelMap {
-  int cols = 0, rows = 0;
-  std::vector<std::uint8_t> state;
+  int x0 = 0, y0 = 0;      // the level's cells of the window [x0, x0 + cols) x [y0, y0 + rows)
+  int cols = 0, rows = 0;  // ... of the grid at this resolution (see matchWindow())
+  std::vector<std::uint8_t> state;  // by window cell: (y - y0) * cols + x - x0
   std::vector<float> height;
   /// Per cell, with a margin of `pad` off-grid cells on every side so that placements near the
-  /// edge need no bounds checks: cell (x, y) is at (y + pad) * stride + x + pad.
+  /// edge need no bounds checks: cell (x, y) is at at(x, y).
   std::vector<float> top;       // height where occupied, else kNoHeight
   std::vector<float> evidence;  // what a body cell here adds to the score's sum, before the height credit
   std::vector<float> known;     // 1 where seen (occupied or free), else 0
@@ -116,7 +117,10 @@ struct LevelMap {
   float occluded_credit = 0.0f;  // what a body cell in the shadow of an obstacle earns
   void pack(int margin);
   [[nodiscard]] std::ptrdiff_t at(int x, int y) const {
-    return static_cast<std::ptrdiff_t>(y + pad) * stride + x + pad;
+    return static_cast<std::ptrdiff_t>(y - y0 + pad) * stride + x - x0 + pad;
+  }
+  [[nodiscard]] bool contains(int x, int y) const {
+    return x >= x0 && y >= y0 && x < x0 + cols && y < y0 + rows;
   }
 };
 
@@ -135,7 +139,7 @@ void LevelMap::pack(int margin) {
     for (int x = 0; x < cols; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * cols + x;
       const std::uint8_t st = state[i];
-      const std::ptrdiff_t j = at(x, y);
+      const std::ptrdiff_t j = at(x0 + x, y0 + y);
       const bool occ = st == kOccupied;
       top[j] = occ ? height[i] : kNoHeight;
       evidence[j] = evidence_of[st];
@@ -148,7 +152,7 @@ void LevelMap::pack(int margin) {
 /// a million cells, and fresh pages for every frame cost more than the passes themselves (page
 /// faults took about 50 of 135 ms per cluttered 64-beam scan on this machine).
 struct Scratch {
-  std::vector<std::uint8_t> tmp, line, column, inv, dilated, closed, occ, near, joined;
+  std::vector<std::uint8_t> tmp, line, column, inv, crop, dilated, closed, occ, near, joined;
   std::vector<char> seen;
 };
 Scratch& scratch() {
@@ -314,7 +318,7 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
       Lanes v;
       for (int i = 0; i < kLanes; ++i) {
         const int x = col + b.dc + i, y = row + b.dr;
-        v[i] = x < 0 || y < 0 || x >= m.cols || y >= m.rows ? off : a[static_cast<std::size_t>(m.at(x, y))];
+        v[i] = m.contains(x, y) ? a[static_cast<std::size_t>(m.at(x, y))] : off;
       }
       return v;
     }
@@ -404,8 +408,8 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
 
 float placementScore(const LevelMap& m, const Rotated& t, int col, int row, float prune_below,
                      float screen_below = -1.0f) {
-  const bool inside = col + t.lo_dc >= -m.pad && row + t.lo_dr >= -m.pad &&
-                      col + t.hi_dc < m.cols + m.pad && row + t.hi_dr < m.rows + m.pad;
+  const bool inside = col + t.lo_dc >= m.x0 - m.pad && row + t.lo_dr >= m.y0 - m.pad &&
+                      col + t.hi_dc < m.x0 + m.cols + m.pad && row + t.hi_dr < m.y0 + m.rows + m.pad;
   return inside ? placementScoreAt<true>(m, t, col, row, prune_below, screen_below)
                 : placementScoreAt<false>(m, t, col, row, prune_below, screen_below);
 }
@@ -493,9 +497,10 @@ void markOccluded(LevelMap& m, const GridMap& g) {
   if (!(H > 0.05f)) return;
   const Eigen::Vector2f foot = g.toCell(Eigen::Vector2f::Zero());
   const float cell = g.cell_size;
-  for (int y = 0; y < m.rows; ++y)
-    for (int x = 0; x < m.cols; ++x) {
-      const std::size_t i = static_cast<std::size_t>(y) * m.cols + x;
+  // In grid coordinates, whatever the window: the cells a ray marks do not depend on it.
+  for (int y = m.y0; y < m.y0 + m.rows; ++y)
+    for (int x = m.x0; x < m.x0 + m.cols; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y - m.y0) * m.cols + (x - m.x0);
       if (m.state[i] != kOccupied) continue;
       const Eigen::Vector2f ray = Eigen::Vector2f(x, y) - foot;
       const float d = ray.norm() * cell;
@@ -508,42 +513,84 @@ void markOccluded(LevelMap& m, const GridMap& g) {
       for (int s = 1; s <= steps; ++s) {
         const int px = static_cast<int>(std::lround(x + dir.x() * s));
         const int py = static_cast<int>(std::lround(y + dir.y() * s));
-        if (px < 0 || py < 0 || px >= m.cols || py >= m.rows) break;
-        auto& st = m.state[static_cast<std::size_t>(py) * m.cols + px];
+        if (!m.contains(px, py)) break;
+        auto& st = m.state[static_cast<std::size_t>(py - m.y0) * m.cols + (px - m.x0)];
         if (st == kUnknown) st = kOccluded;
       }
     }
 }
 
-/// Full-resolution level: occupancy closed over gaps of kClose cells (sparse sensor rows), the
-/// filled cells taking the highest neighbouring height.
-void fineLevel(const GridMap& g, float occluded_credit, int margin, LevelMap& m) {
-  m.cols = g.cols, m.rows = g.rows;
+/// A rectangle of grid cells, [x0, x1) x [y0, y1).
+struct Window {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  [[nodiscard]] int cols() const { return x1 - x0; }
+  [[nodiscard]] int rows() const { return y1 - y0; }
+  /// Grown by `by` cells on every side, within the grid.
+  [[nodiscard]] Window grown(int by, const GridMap& g) const {
+    return {std::max(0, x0 - by), std::max(0, y0 - by), std::min(g.cols, x1 + by), std::min(g.rows, y1 + by)};
+  }
+};
+
+/// Cells of the window w of a grid's byte layer, row by row.
+void cropInto(const std::vector<std::uint8_t>& layer, const GridMap& g, const Window& w, std::vector<std::uint8_t>& out) {
+  out.resize(static_cast<std::size_t>(w.cols()) * w.rows());
+  for (int y = w.y0; y < w.y1; ++y)
+    std::copy_n(layer.begin() + static_cast<std::ptrdiff_t>(g.index(w.x0, y)), w.cols(),
+                out.begin() + static_cast<std::ptrdiff_t>(y - w.y0) * w.cols());
+}
+
+/// Full-resolution level over the window w: occupancy closed over gaps of kClose cells (sparse
+/// sensor rows), the filled cells taking the highest neighbouring height. A cell's state depends
+/// on the grid within 2 kClose + 2 cells of it (closing, near-free marking) and, where shadows
+/// earn credit, on low obstacles up to kMaxShadow away: those are worked out over a window
+/// grown by as much, so that every state of w is what the whole grid would give it, save for
+/// a band along w's edges that no placement reaches (see matchWindow()).
+void fineLevel(const GridMap& g, float occluded_credit, int margin, const Window& w, LevelMap& m) {
+  const Window ws = occluded_credit > 0.0f
+                        ? w.grown(static_cast<int>(std::ceil(kMaxShadow / g.cell_size)) + 2 * kClose + 4, g)
+                        : w;
   Scratch& s = scratch();
-  dilateInto(g.occupied, g.cols, g.rows, kClose, s.dilated);
-  erodeInto(s.dilated, g.cols, g.rows, kClose, s.closed);
+  cropInto(g.occupied, g, ws, s.crop);
+  dilateInto(s.crop, ws.cols(), ws.rows(), kClose, s.dilated);
+  erodeInto(s.dilated, ws.cols(), ws.rows(), kClose, s.closed);
   const std::vector<std::uint8_t>& closed = s.closed;
+  m.x0 = ws.x0, m.y0 = ws.y0, m.cols = ws.cols(), m.rows = ws.rows();
   m.state.assign(closed.size(), kUnknown);
-  m.height = g.max_height;
-  for (int y = 0; y < g.rows; ++y)
-    for (int x = 0; x < g.cols; ++x) {
+  m.height.resize(closed.size());
+  for (int y = ws.y0; y < ws.y1; ++y)
+    for (int x = ws.x0; x < ws.x1; ++x) {
       const std::size_t i = g.index(x, y);
-      if (closed[i] || g.occupied[i]) {
-        m.state[i] = kOccupied;
+      const std::size_t j = static_cast<std::size_t>(y - ws.y0) * ws.cols() + (x - ws.x0);
+      m.height[j] = g.max_height[i];
+      if (closed[j] || g.occupied[i]) {
+        m.state[j] = kOccupied;
         if (!g.occupied[i]) {
           float h = 0.0f;
           for (int dy = -kClose; dy <= kClose; ++dy)
             for (int dx = -kClose; dx <= kClose; ++dx)
               if (g.contains(x + dx, y + dy)) h = std::max(h, g.max_height[g.index(x + dx, y + dy)]);
-          m.height[i] = h;
+          m.height[j] = h;
         }
       } else if (g.free[i]) {
-        m.state[i] = kFree;
+        m.state[j] = kFree;
       }
     }
-  markNearFree(m, std::max(1, static_cast<int>(std::lround(kNear / g.cell_size))));
   m.occluded_credit = occluded_credit;
-  if (occluded_credit > 0.0f) markOccluded(m, g);
+  if (occluded_credit > 0.0f) {
+    markOccluded(m, g);
+    // Down to the window w.
+    std::vector<std::uint8_t> state(static_cast<std::size_t>(w.cols()) * w.rows());
+    std::vector<float> height(state.size());
+    for (int y = w.y0; y < w.y1; ++y) {
+      const std::size_t from = static_cast<std::size_t>(y - ws.y0) * ws.cols() + (w.x0 - ws.x0);
+      const std::size_t to = static_cast<std::size_t>(y - w.y0) * w.cols();
+      std::copy_n(m.state.begin() + static_cast<std::ptrdiff_t>(from), w.cols(), state.begin() + static_cast<std::ptrdiff_t>(to));
+      std::copy_n(m.height.begin() + static_cast<std::ptrdiff_t>(from), w.cols(), height.begin() + static_cast<std::ptrdiff_t>(to));
+    }
+    m.state = std::move(state), m.height = std::move(height);
+    m.x0 = w.x0, m.y0 = w.y0, m.cols = w.cols(), m.rows = w.rows();
+  }
+  markNearFree(m, std::max(1, static_cast<int>(std::lround(kNear / g.cell_size))));
   m.pack(margin);
 }
 
@@ -551,6 +598,9 @@ void fineLevel(const GridMap& g, float occluded_credit, int margin, LevelMap& m)
 /// and at least two are free.
 void coarseLevel(const LevelMap& f, LevelMap& m) {
   const int margin = f.pad / 2 + 1;
+  // The fine window starts on an even cell (matchWindow()), so coarse cell X covers fine cells
+  // 2X and 2X + 1 as on the whole grid.
+  m.x0 = f.x0 / 2, m.y0 = f.y0 / 2;
   m.cols = (f.cols + 1) / 2, m.rows = (f.rows + 1) / 2;
   m.state.assign(static_cast<std::size_t>(m.cols) * m.rows, kUnknown);
   m.height.assign(m.state.size(), 0.0f);
@@ -846,13 +896,13 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   const float search_reach = std::max(seed.along, seed.across) + 3.0f;
   const float max_reach = search_reach + max_template_reach;
   std::vector<float> distances;
-  const int x0 = std::max(0, static_cast<int>(seed.center.x() - max_reach));
-  const int x1 = std::min(fine_map.cols - 1, static_cast<int>(seed.center.x() + max_reach) + 1);
-  const int y0 = std::max(0, static_cast<int>(seed.center.y() - max_reach));
-  const int y1 = std::min(fine_map.rows - 1, static_cast<int>(seed.center.y() + max_reach) + 1);
+  const int x0 = std::max(fine_map.x0, static_cast<int>(seed.center.x() - max_reach));
+  const int x1 = std::min(fine_map.x0 + fine_map.cols - 1, static_cast<int>(seed.center.x() + max_reach) + 1);
+  const int y0 = std::max(fine_map.y0, static_cast<int>(seed.center.y() - max_reach));
+  const int y1 = std::min(fine_map.y0 + fine_map.rows - 1, static_cast<int>(seed.center.y() + max_reach) + 1);
   for (int y = y0; y <= y1; ++y)
     for (int x = x0; x <= x1; ++x)
-      if (fine_map.state[static_cast<std::size_t>(y) * fine_map.cols + x] == kOccupied)
+      if (fine_map.state[static_cast<std::size_t>(y - fine_map.y0) * fine_map.cols + (x - fine_map.x0)] == kOccupied)
         distances.push_back((Eigen::Vector2f(x, y) - seed.center).norm());
   std::sort(distances.begin(), distances.end());
 
@@ -936,6 +986,28 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   return {m};
 }
 
+namespace {
+
+/// The cells that the search around the seeds can read: each seed's centre grown by `margin`
+/// (the farthest search offset, a template's reach and its ring: Impl::margin()), and by 16
+/// more cells, the band along the window's edges where states may differ from the whole grid's
+/// (fineLevel()), starting on even cells for the half-resolution level. The levels are built
+/// over it only: a LiDAR's grid has a million cells, most of them far from anything.
+Window matchWindow(const GridMap& g, const std::vector<Seed>& seeds, int margin) {
+  const int reach = margin + 16;
+  Window w{g.cols, g.rows, 0, 0};
+  for (const Seed& s : seeds) {
+    const int x = static_cast<int>(std::floor(s.center.x())), y = static_cast<int>(std::floor(s.center.y()));
+    w.x0 = std::min(w.x0, x - reach), w.y0 = std::min(w.y0, y - reach);
+    w.x1 = std::max(w.x1, x + reach + 1), w.y1 = std::max(w.y1, y + reach + 1);
+  }
+  w = w.grown(0, g);
+  w.x0 -= w.x0 % 2, w.y0 -= w.y0 % 2;
+  return w;
+}
+
+}  // namespace
+
 std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
   if (grid.cols == 0 || grid.rows == 0) return {};
   if (std::abs(grid.cell_size - impl_->bank.cell_size) > 1e-6f)
@@ -946,9 +1018,11 @@ std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
   thread_local LevelMap fine_buffer, coarse_buffer;
   LevelMap& fine_map = fine_buffer;
   LevelMap& coarse_map = coarse_buffer;
-  fineLevel(grid, impl_->config.occluded_credit, impl_->margin(grid.cell_size), fine_map);
-  coarseLevel(fine_map, coarse_map);
   const std::vector<Seed> seeds = impl_->seeds(grid);
+  if (seeds.empty()) return {};
+  const int margin = impl_->margin(grid.cell_size);
+  fineLevel(grid, impl_->config.occluded_credit, margin, matchWindow(grid, seeds, margin), fine_map);
+  coarseLevel(fine_map, coarse_map);
 
   std::vector<std::vector<BodyMatch>> per_seed(seeds.size());
   const int threads = std::clamp(impl_->config.threads, 1, 64);
@@ -984,7 +1058,8 @@ std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
 
 float BodyMatcher::scoreAt(const GridMap& grid, int t, float rotation, float col, float row) const {
   LevelMap fine_map;
-  fineLevel(grid, impl_->config.occluded_credit, impl_->margin(grid.cell_size), fine_map);
+  fineLevel(grid, impl_->config.occluded_credit, impl_->margin(grid.cell_size), Window{0, 0, grid.cols, grid.rows},
+            fine_map);
   const int a = impl_->wrap(static_cast<int>(std::lround(rotation / (2.0f * kPi) * impl_->angles)));
   return placementScore(fine_map, impl_->fine.at(t).at(a), static_cast<int>(std::lround(col)),
                         static_cast<int>(std::lround(row)), -1e9f);
