@@ -153,7 +153,6 @@ void LevelMap::pack(int margin) {
 /// faults took about 50 of 135 ms per cluttered 64-beam scan on this machine).
 struct Scratch {
   std::vector<std::uint8_t> tmp, line, column, inv, crop, dilated, closed, occ, near, joined;
-  std::vector<char> seen;
 };
 Scratch& scratch() {
   thread_local Scratch s;
@@ -761,36 +760,63 @@ BodyMatcher& BodyMatcher::operator=(BodyMatcher&&) noexcept = default;
 const TemplateBank& BodyMatcher::bank() const { return impl_->bank; }
 
 /// The occupied cells of each group of occupied cells connected across gaps of up to `join`
-/// cells (8-connected after dilation by `join`).
+/// cells (8-connected after dilation by `join`), in the raster order of each group's first
+/// cell. Connected by runs: the dilated cells of each row as runs, runs of neighbouring rows
+/// that touch (8-connected) joined by union-find, so that the cost follows the runs and not
+/// the cells (the group dilation of a LiDAR's grid covers hundreds of thousands of cells).
 std::vector<std::vector<Eigen::Vector2f>> regionsOf(const GridMap& g, int join) {
   std::vector<std::uint8_t>& joined = scratch().joined;
   dilateInto(g.occupied, g.cols, g.rows, join, joined);
-  std::vector<char>& seen = scratch().seen;
-  seen.assign(joined.size(), 0);
-  std::vector<std::vector<Eigen::Vector2f>> regions;
-  std::vector<std::size_t> stack;
-  for (std::size_t start = 0; start < joined.size(); ++start) {
-    if (!joined[start] || seen[start]) continue;
-    std::vector<Eigen::Vector2f> cells;
-    stack.assign(1, start);
-    seen[start] = 1;
-    while (!stack.empty()) {
-      const std::size_t i = stack.back();
-      stack.pop_back();
-      const int x = static_cast<int>(i % g.cols), y = static_cast<int>(i / g.cols);
-      if (g.occupied[i]) cells.emplace_back(static_cast<float>(x), static_cast<float>(y));
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (!g.contains(x + dx, y + dy)) continue;
-          const std::size_t j = g.index(x + dx, y + dy);
-          if (joined[j] && !seen[j]) {
-            seen[j] = 1;
-            stack.push_back(j);
-          }
-        }
+  struct Span {
+    int y, x0, x1;  // cells [x0, x1) of row y
+  };
+  std::vector<Span> spans;
+  std::vector<std::size_t> row_start(static_cast<std::size_t>(g.rows) + 1, 0);
+  for (int y = 0; y < g.rows; ++y) {
+    row_start[static_cast<std::size_t>(y)] = spans.size();
+    const std::uint8_t* row = joined.data() + g.index(0, y);
+    for (int x = 0; x < g.cols;) {
+      if (!row[x]) {
+        ++x;
+        continue;
+      }
+      const int from = x;
+      while (x < g.cols && row[x]) ++x;
+      spans.push_back({y, from, x});
     }
-    if (!cells.empty()) regions.push_back(std::move(cells));
   }
+  row_start[static_cast<std::size_t>(g.rows)] = spans.size();
+  std::vector<std::size_t> parent(spans.size());
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = i;
+  const auto find = [&parent](std::size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  for (int y = 1; y < g.rows; ++y) {
+    // Spans of row y - 1 and row y touch when [x0 - 1, x1] of one meets the other.
+    std::size_t a = row_start[static_cast<std::size_t>(y - 1)];
+    const std::size_t a_end = row_start[static_cast<std::size_t>(y)];
+    for (std::size_t b = a_end; b < row_start[static_cast<std::size_t>(y) + 1]; ++b) {
+      while (a < a_end && spans[a].x1 < spans[b].x0) ++a;
+      for (std::size_t k = a; k < a_end && spans[k].x0 <= spans[b].x1; ++k) {
+        const std::size_t ra = find(k), rb = find(b);
+        // The root is the group's first span in raster order.
+        if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+      }
+    }
+  }
+  std::vector<std::vector<Eigen::Vector2f>> regions;
+  std::vector<std::size_t> region_of(spans.size());
+  for (std::size_t i = 0; i < spans.size(); ++i) {
+    const std::size_t root = find(i);
+    if (root == i) region_of[i] = regions.size(), regions.emplace_back();
+    auto& cells = regions[region_of[i] = region_of[root]];
+    const Span& sp = spans[i];
+    const std::uint8_t* occupied = g.occupied.data() + g.index(0, sp.y);
+    for (int x = sp.x0; x < sp.x1; ++x)
+      if (occupied[x]) cells.emplace_back(static_cast<float>(x), static_cast<float>(sp.y));
+  }
+  // Dilated cells hold an occupied cell within `join`; a group without one cannot arise.
   return regions;
 }
 
