@@ -152,7 +152,7 @@ void LevelMap::pack(int margin) {
 /// a million cells, and fresh pages for every frame cost more than the passes themselves (page
 /// faults took about 50 of 135 ms per cluttered 64-beam scan on this machine).
 struct Scratch {
-  std::vector<std::uint8_t> tmp, line, column, inv, crop, dilated, closed, occ, near, joined;
+  std::vector<std::uint8_t> tmp, line, column, inv, crop, dilated, closed, occ, near, region_crop, joined;
 };
 Scratch& scratch() {
   thread_local Scratch s;
@@ -765,34 +765,56 @@ const TemplateBank& BodyMatcher::bank() const { return impl_->bank; }
 /// that touch (8-connected) joined by union-find, so that the cost follows the runs and not
 /// the cells (the group dilation of a LiDAR's grid covers hundreds of thousands of cells).
 std::vector<std::vector<Eigen::Vector2f>> regionsOf(const GridMap& g, int join) {
-  std::vector<std::uint8_t>& joined = scratch().joined;
-  dilateInto(g.occupied, g.cols, g.rows, join, joined);
+  // Over the occupied cells' bounding box grown by `join` only: nothing joins beyond it.
+  Window box{g.cols, g.rows, 0, 0};
+  for (int y = 0; y < g.rows; ++y) {
+    const std::uint8_t* row = g.occupied.data() + g.index(0, y);
+    int x = 0;
+    while (x + 8 <= g.cols && load8(row + x) == 0) x += 8;
+    while (x < g.cols && !row[x]) ++x;
+    if (x == g.cols) continue;
+    int last = g.cols - 1;
+    while (!row[last]) --last;
+    box.x0 = std::min(box.x0, x), box.x1 = std::max(box.x1, last + 1);
+    box.y0 = std::min(box.y0, y), box.y1 = std::max(box.y1, y + 1);
+  }
+  if (box.x0 >= box.x1) return {};
+  box = box.grown(join, g);
+  Scratch& scr = scratch();
+  cropInto(g.occupied, g, box, scr.region_crop);
+  std::vector<std::uint8_t>& joined = scr.joined;
+  dilateInto(scr.region_crop, box.cols(), box.rows(), join, joined);
   struct Span {
-    int y, x0, x1;  // cells [x0, x1) of row y
+    int y, x0, x1;  // cells [x0, x1) of row y of the box
   };
   std::vector<Span> spans;
-  std::vector<std::size_t> row_start(static_cast<std::size_t>(g.rows) + 1, 0);
-  for (int y = 0; y < g.rows; ++y) {
+  std::vector<std::size_t> row_start(static_cast<std::size_t>(box.rows()) + 1, 0);
+  constexpr std::uint64_t kZeros = 0, kOnes = 0x0101010101010101ull;
+  for (int y = 0; y < box.rows(); ++y) {
     row_start[static_cast<std::size_t>(y)] = spans.size();
-    const std::uint8_t* row = joined.data() + g.index(0, y);
-    for (int x = 0; x < g.cols;) {
-      if (!row[x]) {
+    const std::uint8_t* row = joined.data() + static_cast<std::size_t>(y) * box.cols();
+    const int cols = box.cols();
+    for (int x = 0; x < cols;) {
+      while (x + 8 <= cols && load8(row + x) == kZeros) x += 8;
+      if (x < cols && !row[x]) {
         ++x;
         continue;
       }
+      if (x == cols) break;
       const int from = x;
-      while (x < g.cols && row[x]) ++x;
+      while (x + 8 <= cols && load8(row + x) == kOnes) x += 8;
+      while (x < cols && row[x]) ++x;
       spans.push_back({y, from, x});
     }
   }
-  row_start[static_cast<std::size_t>(g.rows)] = spans.size();
+  row_start[static_cast<std::size_t>(box.rows())] = spans.size();
   std::vector<std::size_t> parent(spans.size());
   for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = i;
   const auto find = [&parent](std::size_t i) {
     while (parent[i] != i) i = parent[i] = parent[parent[i]];
     return i;
   };
-  for (int y = 1; y < g.rows; ++y) {
+  for (int y = 1; y < box.rows(); ++y) {
     // Spans of row y - 1 and row y touch when [x0 - 1, x1] of one meets the other.
     std::size_t a = row_start[static_cast<std::size_t>(y - 1)];
     const std::size_t a_end = row_start[static_cast<std::size_t>(y)];
@@ -812,9 +834,9 @@ std::vector<std::vector<Eigen::Vector2f>> regionsOf(const GridMap& g, int join) 
     if (root == i) region_of[i] = regions.size(), regions.emplace_back();
     auto& cells = regions[region_of[i] = region_of[root]];
     const Span& sp = spans[i];
-    const std::uint8_t* occupied = g.occupied.data() + g.index(0, sp.y);
+    const std::uint8_t* occupied = scr.region_crop.data() + static_cast<std::size_t>(sp.y) * box.cols();
     for (int x = sp.x0; x < sp.x1; ++x)
-      if (occupied[x]) cells.emplace_back(static_cast<float>(x), static_cast<float>(sp.y));
+      if (occupied[x]) cells.emplace_back(static_cast<float>(box.x0 + x), static_cast<float>(box.y0 + sp.y));
   }
   // Dilated cells hold an occupied cell within `join`; a group without one cannot arise.
   return regions;
