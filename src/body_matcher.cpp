@@ -12,6 +12,7 @@
 
 #include <fmt/format.h>
 
+#include "lanes.hpp"
 #include "point_stats.hpp"
 
 namespace gppc {
@@ -82,22 +83,12 @@ struct Rotated {
 /// credit, so that the matcher's inner loop needs no branch on the state.
 constexpr float kNoHeight = 1e4f;
 
-/// Four floats, as one SSE register (NEON on ARM): GCC's portable vector extension.
-constexpr int kLanes = 4;
-using Lanes = float __attribute__((vector_size(16)));
-
-inline Lanes loadLanes(const float* p) {
-  Lanes v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline float sumOfLanes(Lanes v) { return (v[0] + v[1]) + (v[2] + v[3]); }
-/// max(v, 0) lane by lane, without a branch (maxps).
-inline Lanes positivePart(Lanes v) {
-  const Lanes zero{};
-  return v > zero ? v : zero;
-}
-inline Lanes absOf(Lanes v) { return v < Lanes{} ? -v : v; }
+using detail::absOf;
+using detail::kLanes;
+using detail::Lanes;
+using detail::loadLanes;
+using detail::positivePart;
+using detail::sumOfLanes;
 
 /// The grid at one resolution, as cell states and heights, and laid out for the matcher's
 /// inner loop: one array per quantity, so that a run of template cells reads contiguous
