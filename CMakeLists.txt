@@ -34,6 +34,7 @@ add_library(gppc
   src/scan_surface.cpp
   src/body_model.cpp
   src/template_bank.cpp
+  src/morphology.cpp
   src/body_matcher.cpp
   src/detector.cpp)
 add_library(gppc::gppc ALIAS gppc)

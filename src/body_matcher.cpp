@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "lanes.hpp"
+#include "morphology.hpp"
 #include "point_stats.hpp"
 
 namespace gppc {
@@ -143,7 +144,7 @@ void LevelMap::pack(int margin) {
 /// a million cells, and fresh pages for every frame cost more than the passes themselves (page
 /// faults took about 50 of 135 ms per cluttered 64-beam scan on this machine).
 struct Scratch {
-  std::vector<std::uint8_t> tmp, line, column, inv, crop, dilated, closed, occ, near, region_crop, joined;
+  std::vector<std::uint8_t> inv, crop, dilated, closed, occ, near, region_crop, joined;
 };
 Scratch& scratch() {
   thread_local Scratch s;
@@ -404,57 +405,11 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
                 : placementScoreAt<false>(m, t, col, row, prune_below, screen_below);
 }
 
-inline std::uint64_t load8(const std::uint8_t* p) { std::uint64_t v; std::memcpy(&v, p, 8); return v; }
-inline void store8(std::uint8_t* p, std::uint64_t v) { std::memcpy(p, &v, 8); }
-/// dst[i] = a[i] | b[i] for n bytes, 8 at a time (n rounded up: the buffers have 8 spare bytes).
-inline void orBytes(std::uint8_t* dst, const std::uint8_t* a, const std::uint8_t* b, std::size_t n) {
-  for (std::size_t i = 0; i < n; i += 8) store8(dst + i, load8(a + i) | load8(b + i));
-}
-/// Box max filter of radius r over a 0/1 byte image into `out`: separable, along the rows and
-/// then along the columns, each window the OR of two overlapping windows of a power-of-two width
-/// p (the largest not above 2r + 1), which are built by doubling; 8 cells at a time as 64-bit
-/// words. The cost grows with log r: 4-6 times faster than running counts on a LiDAR's
-/// million-cell grid. `in` must not be a Scratch buffer other than those named below.
+using detail::load8;
+
+/// See detail::dilateBox(); `out` must not be `in`.
 void dilateInto(const std::vector<std::uint8_t>& in, int cols, int rows, int r, std::vector<std::uint8_t>& out) {
-  Scratch& s = scratch();
-  const int w = 2 * r + 1;
-  int p = 1;
-  while (2 * p <= w) p *= 2;
-  const std::size_t n = static_cast<std::size_t>(cols);
-  const std::size_t padded = n + 2 * static_cast<std::size_t>(r + p) + 8;
-  std::vector<std::uint8_t>& line = s.line;
-  line.assign(padded + static_cast<std::size_t>(p) + 8, 0);
-  const std::size_t padded_rows = static_cast<std::size_t>(rows) + 2 * (r + p);
-  std::vector<std::uint8_t>& col = s.column;
-  col.assign(padded_rows * n + 16, 0);
-  // Along the rows: each row between r + p zero cells on either side, its dilation written into
-  // the column buffer, which has r + p zero rows above and below.
-  for (int y = 0; y < rows; ++y) {
-    const std::uint8_t* src = in.data() + static_cast<std::size_t>(y) * n;
-    std::uint8_t* l = line.data();
-    std::memset(l, 0, padded);
-    std::memcpy(l + r, src, n);
-    // l[j] = OR of the q cells from j on, q doubling up to p; cell x's window [x - r, x + r] is
-    // then l[x..x+2r], the OR of l[x] and l[x + w - p].
-    for (int q = 1; q < p; q *= 2)
-      for (std::size_t j = 0; j + q < padded; j += 8) store8(l + j, load8(l + j) | load8(l + j + q));
-    std::uint8_t* dst = col.data() + (static_cast<std::size_t>(y) + r) * n;
-    const std::uint8_t* second = l + (w - p);
-    orBytes(dst, l, second, n);
-  }
-  // Each row's 8-byte tail spilled into the next, which was written after it; the last one's
-  // spill is cleared here.
-  std::memset(col.data() + (static_cast<std::size_t>(rows) + r) * n, 0, (padded_rows - rows - r) * n + 16);
-  // Along the columns, the same way, whole rows at a time.
-  const std::size_t total = padded_rows * n;
-  for (int q = 1; q < p; q *= 2) {
-    const std::size_t shift = static_cast<std::size_t>(q) * n;
-    std::uint8_t* c = col.data();
-    for (std::size_t i = 0; i + shift < total; i += 8) store8(c + i, load8(c + i) | load8(c + i + shift));
-  }
-  out.resize(in.size() + 8);
-  orBytes(out.data(), col.data(), col.data() + static_cast<std::size_t>(w - p) * n, in.size());
-  out.resize(in.size());
+  detail::dilateBox(in, cols, rows, r, out);
 }
 
 /// Box min filter: the complement of the dilated complement.

@@ -351,3 +351,66 @@ TEST(BodyMatcher, CellsOffTheGridAreUnknown) {
     if (col > -40) EXPECT_GT(score, 0.02f) << "col " << col;
   }
 }
+
+TEST(BodyMatcher, TheSearchWindowScoresAsTheWholeGrid) {
+  // The matcher builds its levels over the cells that the search around the seeds can reach,
+  // not over the whole grid (a LiDAR's grid is mostly empty floor). A 10 m grid, a body 5 m
+  // from the sensor seen from its far half, and a low bar 2.1 m nearer the sensor: too small
+  // to be searched itself, outside the window, its shadow still falls on the body's hidden
+  // near half. The search must report the score of the whole grid at its placement.
+  const float cell = 0.02f;
+  const TemplateBank bank = makeDefaultTemplateBank(cell, std::vector<float>{1.85f});
+  const BodyTemplate& supine = bank.templates[0];
+  GridMap g;
+  g.cell_size = cell;
+  g.cols = g.rows = 500;
+  g.origin_u = -1.0f, g.origin_v = -5.0f;  // the sensor's foot (the plane origin) at cell (50, 250)
+  g.sensor_height = 0.8f;
+  g.occupied.assign(500 * 500, 0);
+  g.free.assign(500 * 500, 1);
+  g.max_height.assign(500 * 500, 0.0f);
+  const Eigen::Vector2f dir = Eigen::Vector2f::UnitX();
+  const Eigen::Vector2f centre = 5.0f * dir;
+  const Eigen::Vector2f axis = supine.head - supine.feet;
+  const float rotation = std::atan2(dir.y(), dir.x()) - std::atan2(axis.y(), axis.x());
+  const Eigen::Matrix2f R = Eigen::Rotation2Df(-rotation).toRotationMatrix();
+  const auto withBar = [&](bool bar) {
+    GridMap m = g;
+    for (int r = 0; r < m.rows; ++r)
+      for (int c = 0; c < m.cols; ++c) {
+        const Eigen::Vector2f d = m.cellCenter(static_cast<float>(c), static_cast<float>(r)) - centre;
+        const float along = d.dot(dir), across = std::abs(d.x() * dir.y() - d.y() * dir.x());
+        const std::size_t i = m.index(c, r);
+        // The body's near half and the floor toward the sensor are unknown, up to the bar.
+        if (along < -0.1f && along > -2.2f && across < 0.5f) m.free[i] = 0;
+        const Eigen::Vector2f q = R * d / cell;
+        const int tc = static_cast<int>(std::lround(q.x())) + supine.cols / 2;
+        const int tr = static_cast<int>(std::lround(q.y())) + supine.rows / 2;
+        if (along >= -0.1f && tc >= 0 && tr >= 0 && tc < supine.cols && tr < supine.rows) {
+          const float h = supine.height[static_cast<std::size_t>(tr) * supine.cols + tc];
+          if (h > 0.0f) m.occupied[i] = 1, m.free[i] = 0, m.max_height[i] = h;
+        }
+        if (bar && std::abs(along + 2.1f) < 0.05f && across < 0.25f)  // 0.1 x 0.5 m, 0.35 m high
+          m.occupied[i] = 1, m.free[i] = 0, m.max_height[i] = 0.35f;
+      }
+    return m;
+  };
+  MatchConfig config;
+  config.occluded_credit = 0.3f;
+  const BodyMatcher matcher(bank, config);
+  const GridMap with_bar = withBar(true), without_bar = withBar(false);
+  const auto found = matcher.match(with_bar);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_LT((found[0].center - centre).norm(), 0.3f);
+  const BodyTemplate& t = bank.templates[static_cast<std::size_t>(found[0].template_index)];
+  const Eigen::Vector2f t_axis = t.head - t.feet;
+  const float found_rotation = found[0].heading - std::atan2(t_axis.y(), t_axis.x());
+  const Eigen::Vector2f at = with_bar.toCell(found[0].center);
+  const float whole = matcher.scoreAt(with_bar, found[0].template_index, found_rotation, std::round(at.x()),
+                                      std::round(at.y()));
+  EXPECT_NEAR(found[0].score, whole, 1e-6f);
+  // The bar's shadow counts at that placement: without the bar it scores less.
+  const float no_shadow = matcher.scoreAt(without_bar, found[0].template_index, found_rotation,
+                                          std::round(at.x()), std::round(at.y()));
+  EXPECT_GT(whole, no_shadow + 0.02f);
+}
