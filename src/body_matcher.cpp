@@ -484,16 +484,34 @@ void cropInto(const std::vector<std::uint8_t>& layer, const GridMap& g, const Wi
                 out.begin() + static_cast<std::ptrdiff_t>(y - w.y0) * w.cols());
 }
 
+/// The cells whose obstacles can cast a shadow into w: a shadow runs away from the sensor's
+/// foot for at most kMaxShadow, so w grown toward the foot by that much (no farther than the
+/// foot), and by `halo` cells on every side.
+Window shadowWindow(const Window& w, const GridMap& g, int halo) {
+  const Eigen::Vector2f foot = g.toCell(Eigen::Vector2f::Zero());
+  const float reach = std::ceil(kMaxShadow / g.cell_size);
+  // Toward the foot on one axis: the obstacle lies between the foot and the window.
+  const auto toward = [reach](float foot_at, int lo, int hi, int& grown_lo, int& grown_hi) {
+    grown_lo = lo, grown_hi = hi;
+    if (foot_at < static_cast<float>(lo))
+      grown_lo = lo - static_cast<int>(std::min(reach, std::ceil(static_cast<float>(lo) - foot_at)));
+    if (foot_at > static_cast<float>(hi))
+      grown_hi = hi + static_cast<int>(std::min(reach, std::ceil(foot_at - static_cast<float>(hi))));
+  };
+  Window out;
+  toward(foot.x(), w.x0, w.x1, out.x0, out.x1);
+  toward(foot.y(), w.y0, w.y1, out.y0, out.y1);
+  return out.grown(halo, g);
+}
+
 /// Full-resolution level over the window w: occupancy closed over gaps of kClose cells (sparse
 /// sensor rows), the filled cells taking the highest neighbouring height. A cell's state depends
 /// on the grid within 2 kClose + 2 cells of it (closing, near-free marking) and, where shadows
-/// earn credit, on low obstacles up to kMaxShadow away: those are worked out over a window
-/// grown by as much, so that every state of w is what the whole grid would give it, save for
-/// a band along w's edges that no placement reaches (see matchWindow()).
+/// earn credit, on low obstacles between it and the sensor up to kMaxShadow away: those are
+/// worked out over shadowWindow(w), so that every state of w is what the whole grid would give
+/// it, save for a band along w's edges that no placement reaches (see matchWindow()).
 void fineLevel(const GridMap& g, float occluded_credit, int margin, const Window& w, LevelMap& m) {
-  const Window ws = occluded_credit > 0.0f
-                        ? w.grown(static_cast<int>(std::ceil(kMaxShadow / g.cell_size)) + 2 * kClose + 4, g)
-                        : w;
+  const Window ws = occluded_credit > 0.0f ? shadowWindow(w, g, 2 * kClose + 4) : w;
   Scratch& s = scratch();
   cropInto(g.occupied, g, ws, s.crop);
   dilateInto(s.crop, ws.cols(), ws.rows(), kClose, s.dilated);
