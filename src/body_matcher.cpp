@@ -366,29 +366,31 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
   if (prune_below > 0.0f && sum < prune_below * norm) return -1.0f;
   if (sum <= 0.0f) return 0.0f;
   // 2. The shape factor, from the occupied cells (a second pass: most placements do not get
-  //    this far).
-  float sh = 0, sH = 0, shh = 0, sHH = 0, shH = 0;
-  int occupied = 0;
+  //    this far), four cells at a time: a cell that is not occupied has weight 0 and adds
+  //    nothing (its top, kNoHeight, is weighted to 0 too), so there is no branch per cell.
+  Lanes sh{}, sH{}, shh{}, sHH{}, shH{}, weight_sum{};
   std::array<float, kMaxSlices> slice_top{};
-  std::array<int, kMaxSlices> slice_cells{};
+  std::array<float, kMaxSlices> slice_weight{};
   for (std::size_t i = 0; i < total; ++i) {
     const Lanes w = kUsed[blocks[i].lanes] * cellsOf(m.occupied, blocks[i], 0.0f);
-    const Lanes top = cellsOf(m.top, blocks[i], kNoHeight);
+    const Lanes h = w * cellsOf(m.top, blocks[i], kNoHeight);
+    const Lanes bh = w * loadLanes(expected + kLanes * i);
+    sh += bh, sH += h, shh += bh * bh, sHH += h * h, shH += bh * h, weight_sum += w;
+    const std::uint8_t* slice = t.slice.data() + kLanes * i;
     for (int j = 0; j < kLanes; ++j) {
-      if (w[j] == 0.0f) continue;
-      const float bh = t.h[kLanes * i + j], h = top[j];
-      const std::uint8_t s = t.slice[kLanes * i + j];
-      sh += bh, sH += h, shh += bh * bh, sHH += h * h, shH += bh * h;
-      slice_top[s] = std::max(slice_top[s], h);
-      ++slice_cells[s];
-      ++occupied;
+      slice_top[slice[j]] = std::max(slice_top[slice[j]], h[j]);
+      slice_weight[slice[j]] += w[j];
     }
   }
+  std::array<int, kMaxSlices> slice_cells{};
+  for (int k = 0; k < kMaxSlices; ++k) slice_cells[k] = static_cast<int>(slice_weight[k]);
+  const int occupied = static_cast<int>(sumOfLanes(weight_sum));
   if (occupied < 3) return 0.0f;
   const double o = occupied;
-  const double cov = shH / o - (sh / o) * (sH / o);
-  const double var_h = shh / o - (sh / o) * (sh / o);
-  const double var_H = sHH / o - (sH / o) * (sH / o);
+  const double Sh = sumOfLanes(sh), SH = sumOfLanes(sH);
+  const double cov = sumOfLanes(shH) / o - (Sh / o) * (SH / o);
+  const double var_h = sumOfLanes(shh) / o - (Sh / o) * (Sh / o);
+  const double var_H = sumOfLanes(sHH) / o - (SH / o) * (SH / o);
   // Noise-level height variation (a flat top) carries no profile: 1 cm floor on the spread.
   const double r = cov / std::sqrt(std::max(var_h, 1e-4) * std::max(var_H, 1e-4));
   const float profile = static_cast<float>(std::clamp(r, 0.0, 1.0));
