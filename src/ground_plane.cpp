@@ -6,6 +6,7 @@
 #include <numeric>
 #include <vector>
 
+#include "lanes.hpp"
 #include "point_stats.hpp"
 #include "rng.hpp"
 
@@ -134,7 +135,24 @@ std::vector<Point3f> subsampleFinite(std::span<const Point3f> points, int target
   // Two passes: the count over every point without a branch (x * 0 is 0 exactly when x is
   // finite), then the sample's indices only.
   int valid = 0;
-  for (const Point3f& p : points) valid += (p.x() * 0.0f + p.y() * 0.0f + p.z() * 0.0f) == 0.0f;
+  std::size_t k = 0;
+  // Four points (twelve packed floats) at a time: x * 0 is 0 for a finite x, NaN otherwise.
+  using detail::Lanes;
+  using Index = int __attribute__((vector_size(16)));
+  const float* xyz = n ? points.data()->data() : nullptr;
+  static_assert(sizeof(Point3f) == 3 * sizeof(float));
+  Index valid_lanes{};
+  for (; k + detail::kLanes <= n; k += detail::kLanes) {
+    const Lanes a = detail::loadLanes(xyz + 3 * k) * 0.0f, b = detail::loadLanes(xyz + 3 * k + 4) * 0.0f,
+                c = detail::loadLanes(xyz + 3 * k + 8) * 0.0f;
+    // Lane j of x, y, z: point k + j's coordinates (a = x0 y0 z0 x1, b = y1 z1 x2 y2, c = z2 x3 y3 z3).
+    const Lanes x = __builtin_shuffle(__builtin_shuffle(a, b, Index{0, 3, 6, 0}), c, Index{0, 1, 2, 5});
+    const Lanes y = __builtin_shuffle(__builtin_shuffle(a, b, Index{1, 4, 7, 0}), c, Index{0, 1, 2, 6});
+    const Lanes z = __builtin_shuffle(__builtin_shuffle(a, b, Index{2, 5, 0, 0}), c, Index{0, 1, 4, 7});
+    valid_lanes -= (x + (y + z)) == Lanes{};  // a true comparison is -1
+  }
+  valid = valid_lanes[0] + valid_lanes[1] + valid_lanes[2] + valid_lanes[3];
+  for (; k < n; ++k) valid += isFinite(points[k]);
   valid_count = valid;
   for (std::size_t i = phase; i < n; i += step)
     if (isFinite(points[i])) sample.push_back(points[i]);
@@ -172,11 +190,16 @@ std::vector<Point3f> upFacingPoints(const std::vector<Point3f>& sample, float vo
       Eigen::Vector3f mean = Eigen::Vector3f::Zero();
       for (std::size_t e = begin; e < end; ++e) mean += sample[entries[e].index];
       mean /= static_cast<float>(end - begin);
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      // The upper triangle as six running sums (the same products in the same order as adding
+      // q q^T, whose 3x3 temporary the compiler kept in memory: the voxels' main cost).
+      double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
       for (std::size_t e = begin; e < end; ++e) {
         const Eigen::Vector3d q = (sample[entries[e].index] - mean).cast<double>();
-        cov += q * q.transpose();
+        xx += q.x() * q.x(), xy += q.x() * q.y(), xz += q.x() * q.z();
+        yy += q.y() * q.y(), yz += q.y() * q.z(), zz += q.z() * q.z();
       }
+      Eigen::Matrix3d cov;
+      cov << xx, xy, xz, xy, yy, yz, xz, yz, zz;
       // The closed-form 3x3 solution (as PCL's normal estimation uses), in double: the iterative
       // solver took most of the ground stage's time on a VGA frame (about 4 us per voxel).
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
