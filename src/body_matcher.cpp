@@ -48,7 +48,9 @@ constexpr int kMaxSlices = 32;
 constexpr int kScreenRows = 4;            // placements are screened on 1 template row in 4, and the
                                           // ring's cost is bounded from 1 ring row in 4
 // A placement whose sample scores under this share of the bar is dropped. An approximation
-// (the sample is an estimate): on 127 scenes (seed 5000 and real) it changes no detection.
+// (the sample is an estimate): on 127 scenes (seed 5000 and real) it changed no detection with
+// a sample of every 8th body cell, and on 346 (seed 5000, every protocol) the row sample gives
+// the same detections as that one.
 constexpr float kCoarseScreen = 0.8f;
 constexpr float kRefineScreen = 0.9f;
 constexpr float kProfileWeight = 0.1f;    // share of the score's factor given to the height profile

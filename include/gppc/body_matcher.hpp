@@ -49,8 +49,9 @@ class BodyMatcher {
   BodyMatcher& operator=(BodyMatcher&&) noexcept;
 
   /// The casualties on a grid, strongest first. Safe to call from several threads at once.
-  /// Each calling thread keeps buffers of the grid's size (about 25 bytes per cell: 35 MB for
-  /// a LiDAR's 24 m x 24 m grid) from one call to the next, so that frames reuse their pages.
+  /// Each calling thread keeps buffers from one call to the next, so that frames reuse their
+  /// pages: about 25 bytes per cell of the part of the grid that the search reaches (the whole
+  /// grid at worst: 35 MB for a LiDAR's 24 m x 24 m grid).
   [[nodiscard]] std::vector<BodyMatch> match(const GridMap& grid) const;
   /// Score of one placement at full resolution: template t turned by `rotation` [rad] (its
   /// body-frame +x onto the grid's +u rotated toward +v) with its centroid at cell (col, row).
