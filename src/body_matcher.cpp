@@ -74,7 +74,7 @@ struct Rotated {
   std::vector<std::uint8_t> slice;  // ... and its kSliceLength slice along the long axis
   std::vector<Block> ring;          // the ring's blocks, its sample first
   std::size_t cells = 0;            // body cells
-  std::size_t screen_blocks = 0, screen_cells = 0;  // blocks and body cells of the screening sample
+  std::size_t screen_blocks = 0;    // blocks of the screening sample
   std::size_t ring_screen_blocks = 0;
   int slices = 0;
   int slice_min_cells = 1;  // occupied cells that make a slice count
@@ -153,10 +153,12 @@ Scratch& scratch() {
   return s;
 }
 
-void dilateInto(const std::vector<std::uint8_t>& in, int cols, int rows, int r, std::vector<std::uint8_t>& out);
+using detail::dilateBox;
+using detail::load8;
+
 std::vector<std::uint8_t> dilate(const std::vector<std::uint8_t>& in, int cols, int rows, int r) {
   std::vector<std::uint8_t> out;
-  dilateInto(in, cols, rows, r, out);
+  dilateBox(in, cols, rows, r, out);
   return out;
 }
 
@@ -193,7 +195,7 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   // screening sample, spread over the whole body at any rotation), then the other rows phase by
   // phase, cut into blocks; `add` takes each block's kLanes cells (-1: an unused lane).
   const auto blocksOf = [&](const auto& is, std::vector<Block>& blocks, std::size_t& sample_blocks,
-                            std::size_t& cells, std::size_t& sample_cells, const auto& add) {
+                            std::size_t& cells, const auto& add) {
     for (int phase = 0; phase < kScreenRows; ++phase) {
       for (int dr = -R; dr <= R; ++dr) {
         if (((dr % kScreenRows) + kScreenRows) % kScreenRows != phase) continue;
@@ -213,18 +215,18 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
           cells += static_cast<std::size_t>(dc - from);
         }
       }
-      if (phase == 0) sample_blocks = blocks.size(), sample_cells = cells;
+      if (phase == 0) sample_blocks = blocks.size();
     }
   };
   blocksOf([&body](std::ptrdiff_t i) { return body[i] != 0; }, out.body, out.screen_blocks, out.cells,
-           out.screen_cells, [&](std::ptrdiff_t i) {
+           [&](std::ptrdiff_t i) {
              out.h.push_back(i < 0 ? 0.0f : canvas[i]);
              out.slice.push_back(i < 0 ? 0 : slice[i]);
              if (i >= 0) out.slices = std::max(out.slices, slice[i] + 1);
            });
-  std::size_t ring_cells = 0, ring_sample_cells = 0;
+  std::size_t ring_cells = 0;
   blocksOf([&](std::ptrdiff_t i) { return near[i] != 0 && !body[i]; }, out.ring, out.ring_screen_blocks,
-           ring_cells, ring_sample_cells, [](std::ptrdiff_t) {});
+           ring_cells, [](std::ptrdiff_t) {});
   return out;
 }
 
@@ -409,19 +411,12 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
                 : placementScoreAt<false>(m, t, col, row, prune_below, screen_below);
 }
 
-using detail::load8;
-
-/// See detail::dilateBox(); `out` must not be `in`.
-void dilateInto(const std::vector<std::uint8_t>& in, int cols, int rows, int r, std::vector<std::uint8_t>& out) {
-  detail::dilateBox(in, cols, rows, r, out);
-}
-
 /// Box min filter: the complement of the dilated complement.
 void erodeInto(const std::vector<std::uint8_t>& in, int cols, int rows, int r, std::vector<std::uint8_t>& out) {
   std::vector<std::uint8_t>& inv = scratch().inv;
   inv.resize(in.size());
   for (std::size_t i = 0; i < in.size(); ++i) inv[i] = in[i] ? 0 : 1;
-  dilateInto(inv, cols, rows, r, out);
+  dilateBox(inv, cols, rows, r, out);
   for (auto& v : out) v = v ? 0 : 1;
 }
 
@@ -431,7 +426,7 @@ void markNearFree(LevelMap& m, int r) {
   std::vector<std::uint8_t>& near = scratch().near;
   occ.resize(m.state.size());
   for (std::size_t i = 0; i < occ.size(); ++i) occ[i] = m.state[i] == kOccupied;
-  dilateInto(occ, m.cols, m.rows, r, near);
+  dilateBox(occ, m.cols, m.rows, r, near);
   for (std::size_t i = 0; i < occ.size(); ++i)
     if (m.state[i] == kFree && near[i]) m.state[i] = kNearFree;
 }
@@ -518,7 +513,7 @@ void fineLevel(const GridMap& g, float occluded_credit, int margin, const Window
   const Window ws = occluded_credit > 0.0f ? shadowWindow(w, g, 2 * kClose + 4) : w;
   Scratch& s = scratch();
   cropInto(g.occupied, g, ws, s.crop);
-  dilateInto(s.crop, ws.cols(), ws.rows(), kClose, s.dilated);
+  dilateBox(s.crop, ws.cols(), ws.rows(), kClose, s.dilated);
   erodeInto(s.dilated, ws.cols(), ws.rows(), kClose, s.closed);
   const std::vector<std::uint8_t>& closed = s.closed;
   m.x0 = ws.x0, m.y0 = ws.y0, m.cols = ws.cols(), m.rows = ws.rows();
@@ -545,16 +540,17 @@ void fineLevel(const GridMap& g, float occluded_credit, int margin, const Window
   m.occluded_credit = occluded_credit;
   if (occluded_credit > 0.0f) {
     markOccluded(m, g);
-    // Down to the window w.
-    std::vector<std::uint8_t> state(static_cast<std::size_t>(w.cols()) * w.rows());
-    std::vector<float> height(state.size());
+    // Down to the window w, in place (w lies within ws, so each row moves to an earlier place
+    // and the buffers keep their pages from frame to frame).
     for (int y = w.y0; y < w.y1; ++y) {
       const std::size_t from = static_cast<std::size_t>(y - ws.y0) * ws.cols() + (w.x0 - ws.x0);
       const std::size_t to = static_cast<std::size_t>(y - w.y0) * w.cols();
-      std::copy_n(m.state.begin() + static_cast<std::ptrdiff_t>(from), w.cols(), state.begin() + static_cast<std::ptrdiff_t>(to));
-      std::copy_n(m.height.begin() + static_cast<std::ptrdiff_t>(from), w.cols(), height.begin() + static_cast<std::ptrdiff_t>(to));
+      if (from == to) continue;
+      std::copy_n(m.state.begin() + static_cast<std::ptrdiff_t>(from), w.cols(), m.state.begin() + static_cast<std::ptrdiff_t>(to));
+      std::copy_n(m.height.begin() + static_cast<std::ptrdiff_t>(from), w.cols(), m.height.begin() + static_cast<std::ptrdiff_t>(to));
     }
-    m.state = std::move(state), m.height = std::move(height);
+    m.state.resize(static_cast<std::size_t>(w.cols()) * w.rows());
+    m.height.resize(m.state.size());
     m.x0 = w.x0, m.y0 = w.y0, m.cols = w.cols(), m.rows = w.rows();
   }
   markNearFree(m, std::max(1, static_cast<int>(std::lround(kNear / g.cell_size))));
@@ -751,7 +747,7 @@ std::vector<std::vector<Eigen::Vector2f>> regionsOf(const GridMap& g, int join) 
   Scratch& scr = scratch();
   cropInto(g.occupied, g, box, scr.region_crop);
   std::vector<std::uint8_t>& joined = scr.joined;
-  dilateInto(scr.region_crop, box.cols(), box.rows(), join, joined);
+  dilateBox(scr.region_crop, box.cols(), box.rows(), join, joined);
   struct Span {
     int y, x0, x1;  // cells [x0, x1) of row y of the box
   };
