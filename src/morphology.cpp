@@ -27,8 +27,8 @@ void dilateBox(const std::vector<std::uint8_t>& in, int cols, int rows, int r, s
   const std::size_t padded_rows = static_cast<std::size_t>(rows) + 2 * (r + p);
   std::vector<std::uint8_t>& col = column_buffer;
   col.assign(padded_rows * n + 16, 0);
-  // Along the rows: each row between r + p zero cells on either side, its dilation written into
-  // the column buffer, which has r + p zero rows above and below.
+  // Along the rows: each row copied after r zero cells, with zeros after it (r + p and more), its
+  // dilation written into the column buffer, which has r zero rows above and over r + p below.
   for (int y = 0; y < rows; ++y) {
     const std::uint8_t* src = in.data() + static_cast<std::size_t>(y) * n;
     std::uint8_t* l = line.data();
