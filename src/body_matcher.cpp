@@ -15,6 +15,7 @@
 #include "lanes.hpp"
 #include "morphology.hpp"
 #include "point_stats.hpp"
+#include "rounding.hpp"
 
 namespace gppc {
 
@@ -455,8 +456,8 @@ void markOccluded(LevelMap& m, const GridMap& g) {
       const Eigen::Vector2f dir = ray.normalized();
       const int steps = static_cast<int>(length / cell);
       for (int s = 1; s <= steps; ++s) {
-        const int px = static_cast<int>(std::lround(x + dir.x() * s));
-        const int py = static_cast<int>(std::lround(y + dir.y() * s));
+        const int px = static_cast<int>(detail::roundHalfAway(x + dir.x() * s));
+        const int py = static_cast<int>(detail::roundHalfAway(y + dir.y() * s));
         if (!m.contains(px, py)) break;
         auto& st = m.state[static_cast<std::size_t>(py - m.y0) * m.cols + (px - m.x0)];
         if (st == kUnknown) st = kOccluded;

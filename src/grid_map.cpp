@@ -61,9 +61,12 @@ GridMap buildGridMap(const ProjectionResult& projection, const GridConfig& confi
     grid.occupied[i] = 1;
     grid.max_height[i] = std::max(grid.max_height[i], p.h);
   }
-  for (const auto& q : projection.floor) grid.free[cellOf(q.x(), q.y())] = 1;
-  for (std::size_t i = 0; i < cells; ++i)
-    if (grid.occupied[i]) grid.free[i] = 0;
+  // Free: floor seen and no obstacle (the obstacles are in by now). Not a pass over every cell
+  // after the points: a LiDAR's grid has over a million cells and a few thousand floor points.
+  for (const auto& q : projection.floor) {
+    const std::size_t i = cellOf(q.x(), q.y());
+    grid.free[i] = !grid.occupied[i];
+  }
   return grid;
 }
 

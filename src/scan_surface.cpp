@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "gppc/ground_plane.hpp"
+#include "scan_angles.hpp"
 
 namespace gppc {
 
@@ -24,8 +25,7 @@ std::vector<int> ringsByElevation(const CloudView& cloud, int& rings) {
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
     const Point3f& p = cloud.points[i];
     if (!isFinite(p)) continue;
-    const double el = std::atan2(p.z(), std::hypot(p.x(), p.y())) * 180.0 / kPi;
-    const int b = std::clamp(static_cast<int>(std::lround((el + 90.0) / kBinDeg)), 0, bins - 1);
+    const int b = detail::elevationBin(p.x(), p.y(), p.z(), kBinDeg, bins);
     bin_of[i] = b;
     ++count[static_cast<std::size_t>(b)];
   }
@@ -117,8 +117,7 @@ ScanImage organizeScan(const CloudView& cloud) {
   for (std::size_t i = 0; i < ring.size(); ++i) {
     if (ring[i] < 0) continue;
     const Point3f& p = cloud.points[i];
-    const double a = std::atan2(p.y(), p.x());
-    const int col = static_cast<int>(((std::lround(a / step - phase) % columns) + columns) % columns);
+    const int col = detail::azimuthColumn(p.x(), p.y(), step, phase, columns);
     auto& slot = image.index[static_cast<std::size_t>(ring[i]) * columns + col];
     // Two returns in one slot (a ring's step a little off the median): keep the nearer.
     if (slot < 0 || p.squaredNorm() < cloud.points[static_cast<std::size_t>(slot)].squaredNorm())
@@ -173,8 +172,8 @@ GridMap fillScanSurface(GridMap grid, const CloudView& cloud, const ScanImage& i
     const int steps = std::max(1, static_cast<int>(std::ceil(2.0f * len)));
     for (int k = 0; k <= steps; ++k) {
       const float t = static_cast<float>(k) / steps;
-      mark(static_cast<int>(std::lround(a.col + t * (b.col - a.col))),
-           static_cast<int>(std::lround(a.row + t * (b.row - a.row))), a.h + t * (b.h - a.h));
+      mark(static_cast<int>(detail::roundHalfAway(a.col + t * (b.col - a.col))),
+           static_cast<int>(detail::roundHalfAway(a.row + t * (b.row - a.row))), a.h + t * (b.h - a.h));
     }
   };
   const auto fillTriangle = [&](const Vertex& a, const Vertex& b, const Vertex& c) {

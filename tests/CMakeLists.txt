@@ -17,6 +17,8 @@ gppc_test(test_scan_surface)
 gppc_test(test_body_matcher)
 gppc_test(test_morphology)
 target_include_directories(test_morphology PRIVATE ${PROJECT_SOURCE_DIR}/src)  # an internal header
+gppc_test(test_scan_angles)
+target_include_directories(test_scan_angles PRIVATE ${PROJECT_SOURCE_DIR}/src)
 gppc_test(test_detector)
 gppc_test(test_sim)
 gppc_test(test_mesh)
