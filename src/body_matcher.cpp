@@ -46,8 +46,7 @@ constexpr float kSliceMinArea = 0.003f;   // a slice counts when this much of it
 constexpr float kFlatRelief = 0.004f;     // spread of slice tops of an extruded shape (box, carpet, bench) [m]
 constexpr float kBodyRelief = 0.012f;     // ... and the spread from which a shape counts as a body [m]
 constexpr int kMaxSlices = 32;
-constexpr int kScreenRows = 4;            // placements are screened on 1 template row in 4, and the
-                                          // ring's cost is bounded from 1 ring row in 4
+constexpr int kScreenRows = 4;            // placements are screened on 1 template row in 4
 // A placement whose sample scores under this share of the bar is dropped. An approximation
 // (the sample is an estimate): on 127 scenes (seed 5000 and real) it changed no detection with
 // a sample of every 8th body cell, and on 346 (seed 5000, every protocol) the row sample gives
@@ -73,10 +72,9 @@ struct Rotated {
   std::vector<Block> body;          // the screening sample's blocks first (rows dr = 0 mod kScreenRows)
   std::vector<float> h;             // expected height of each block's cells, kLanes a block
   std::vector<std::uint8_t> slice;  // ... and its kSliceLength slice along the long axis
-  std::vector<Block> ring;          // the ring's blocks, its sample first
+  std::vector<Block> ring;          // the ring's blocks
   std::size_t cells = 0;            // body cells
   std::size_t screen_blocks = 0;    // blocks of the screening sample
-  std::size_t ring_screen_blocks = 0;
   int slices = 0;
   int slice_min_cells = 1;  // occupied cells that make a slice count
   // Bounding box of the cells read (a block's unused lanes included).
@@ -225,8 +223,8 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
              out.slice.push_back(i < 0 ? 0 : slice[i]);
              if (i >= 0) out.slices = std::max(out.slices, slice[i] + 1);
            });
-  std::size_t ring_cells = 0;
-  blocksOf([&](std::ptrdiff_t i) { return near[i] != 0 && !body[i]; }, out.ring, out.ring_screen_blocks,
+  std::size_t ring_cells = 0, ring_sample_blocks = 0;
+  blocksOf([&](std::ptrdiff_t i) { return near[i] != 0 && !body[i]; }, out.ring, ring_sample_blocks,
            ring_cells, [](std::ptrdiff_t) {});
   return out;
 }
@@ -322,12 +320,13 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
   // Lane masks of a block, by the number of template cells it holds.
   static constexpr Lanes kUsed[kLanes + 1] = {{0, 0, 0, 0}, {1, 0, 0, 0}, {1, 1, 0, 0}, {1, 1, 1, 0}, {1, 1, 1, 1}};
   // Occupied ring cells cost kRingPenalty each, whatever the body cells turn out to be: once a
-  // placement passes the screen, those of the ring's sample are counted and the bound subtracts
-  // their cost (the rest can only add to it). A placement off a body's axis has parts of the body
-  // in its ring, and is pruned there and then.
-  const auto ringPenalty = [&](std::size_t from, std::size_t to) {
+  // placement passes the screen, they are counted and the bound subtracts their cost. A
+  // placement off a body's axis has parts of the body in its ring, and is pruned there and then.
+  // (The whole ring at once: a sample of it there and the rest at the end pruned later, and was
+  // no faster.)
+  const auto ringPenalty = [&] {
     Lanes occupied{};
-    for (std::size_t i = from; i < to; ++i) occupied += kUsed[t.ring[i].lanes] * cellsOf(m.occupied, t.ring[i], 0.0f);
+    for (const Block& b : t.ring) occupied += kUsed[b.lanes] * cellsOf(m.occupied, b, 0.0f);
     return kRingPenalty * sumOfLanes(occupied);
   };
   // 1. The sum and the known cells, four cells at a time and branch-free: a cell's evidence by
@@ -362,11 +361,11 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
       const float f = n / static_cast<float>(done);
       if (f * sum / normFor(f * known) < screen_below) return -1.0f;
     }
-    if (!ring_counted) ring = ringPenalty(0, t.ring_screen_blocks), ring_counted = true;
+    if (!ring_counted) ring = ringPenalty(), ring_counted = true;
     if (boundOf(sum - ring, known, n - static_cast<float>(done)) < prune_below) return -1.0f;
   }
-  if (!ring_counted) ring = ringPenalty(0, t.ring_screen_blocks);
-  const float sum = sumOfLanes(sum_lanes) - (ring + ringPenalty(t.ring_screen_blocks, t.ring.size()));
+  if (!ring_counted) ring = ringPenalty();
+  const float sum = sumOfLanes(sum_lanes) - ring;
   const float norm = normFor(sumOfLanes(known_lanes));
   if (prune_below > 0.0f && sum < prune_below * norm) return -1.0f;
   if (sum <= 0.0f) return 0.0f;
