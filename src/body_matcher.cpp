@@ -324,10 +324,15 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
   // placement off a body's axis has parts of the body in its ring, and is pruned there and then.
   // (The whole ring at once: a sample of it there and the rest at the end pruned later, and was
   // no faster.)
+  // Four running sums, not one chain of additions: counts of whole cells, exact in any order.
   const auto ringPenalty = [&] {
-    Lanes occupied{};
-    for (const Block& b : t.ring) occupied += kUsed[b.lanes] * cellsOf(m.occupied, b, 0.0f);
-    return kRingPenalty * sumOfLanes(occupied);
+    Lanes occupied[4] = {};
+    const std::size_t blocks = t.ring.size();
+    std::size_t i = 0;
+    for (; i + 4 <= blocks; i += 4)
+      for (std::size_t k = 0; k < 4; ++k) occupied[k] += kUsed[t.ring[i + k].lanes] * cellsOf(m.occupied, t.ring[i + k], 0.0f);
+    for (; i < blocks; ++i) occupied[0] += kUsed[t.ring[i].lanes] * cellsOf(m.occupied, t.ring[i], 0.0f);
+    return kRingPenalty * sumOfLanes((occupied[0] + occupied[1]) + (occupied[2] + occupied[3]));
   };
   // 1. The sum and the known cells, four cells at a time and branch-free: a cell's evidence by
   //    state is laid out, and a cell that is not occupied has a height that earns no credit.
