@@ -2,8 +2,10 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
+#include <utility>
 #include <vector>
 
 #include "lanes.hpp"
@@ -162,25 +164,47 @@ std::vector<Point3f> subsampleFinite(std::span<const Point3f> points, int target
 /// Points whose surrounding voxel is a planar patch facing `up` within the tilt bound: the
 /// floor is among them, walls and the sides of objects are not. This raises the inlier share
 /// u of Eq. (2) from a few percent (office scenes) to tens of percent, so N stays small.
-std::vector<Point3f> upFacingPoints(const std::vector<Point3f>& sample, float voxel,
+std::vector<Point3f> upFacingPoints(const std::vector<Point3f>& sample, float voxel_size,
                                     const Eigen::Vector3f& up, float min_cos) {
+  // The points by voxel, and within a voxel by index: a stable radix sort of each voxel's
+  // place in the box of occupied voxels (the order of the 21-bit voxel coordinates, x, then y,
+  // then z). It took a third of the time that std::sort of the packed keys did, whose order
+  // within a voxel was the library's, not ours.
   struct Entry {
     std::uint64_t key;
     std::uint32_t index;
   };
-  std::vector<Entry> entries;
-  entries.reserve(sample.size());
-  const float inv = 1.0f / voxel;
-  for (std::uint32_t i = 0; i < sample.size(); ++i) {
+  const std::size_t n = sample.size();
+  std::vector<std::array<std::uint32_t, 3>> voxel(n);
+  std::array<std::uint32_t, 3> lo{0x1FFFFF, 0x1FFFFF, 0x1FFFFF}, hi{0, 0, 0};
+  const float inv = 1.0f / voxel_size;
+  for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3f v = sample[i] * inv;
-    const auto cell = [](float x) {
-      return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x)) + (1 << 20)) &
-             0x1FFFFF;
-    };
-    entries.push_back({(cell(v.x()) << 42) | (cell(v.y()) << 21) | cell(v.z()), i});
+    for (int a = 0; a < 3; ++a) {
+      const auto c = static_cast<std::uint32_t>((static_cast<std::int64_t>(std::floor(v[a])) + (1 << 20)) & 0x1FFFFF);
+      voxel[i][a] = c, lo[a] = std::min(lo[a], c), hi[a] = std::max(hi[a], c);
+    }
   }
-  std::sort(entries.begin(), entries.end(),
-            [](const Entry& a, const Entry& b) { return a.key < b.key; });
+  std::vector<Entry> entries(n), spare(n);
+  std::uint64_t largest = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& c = voxel[i];
+    const std::uint64_t key = (static_cast<std::uint64_t>(c[0] - lo[0]) * (hi[1] - lo[1] + 1) + (c[1] - lo[1])) *
+                                  (hi[2] - lo[2] + 1) + (c[2] - lo[2]);
+    entries[i] = {key, static_cast<std::uint32_t>(i)};
+    largest = std::max(largest, key);
+  }
+  constexpr int kDigit = 11;
+  std::vector<std::uint32_t> count(std::size_t{1} << kDigit);
+  for (int shift = 0; shift < 64 && (largest >> shift) > 0; shift += kDigit) {
+    std::fill(count.begin(), count.end(), 0u);
+    const auto digit = [shift](const Entry& e) { return (e.key >> shift) & ((1u << kDigit) - 1); };
+    for (const Entry& e : entries) ++count[digit(e)];
+    std::uint32_t at = 0;
+    for (auto& c : count) at += std::exchange(c, at);
+    for (const Entry& e : entries) spare[count[digit(e)]++] = e;
+    entries.swap(spare);
+  }
 
   std::vector<Point3f> selected;
   for (std::size_t begin = 0; begin < entries.size();) {
