@@ -9,7 +9,10 @@
 #include <pcl/segmentation/sac_segmentation.h>
 #include <sys/resource.h>
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <opencv2/imgproc.hpp>
 
@@ -120,11 +123,17 @@ void BM_gppc(benchmark::State& state, const std::string& name) {
   const Input& in = inputs().at(name);
   const Detector detector(configFor(in));
   std::size_t found = 0;
+  // Also the least frame time: on a shared machine the median drifts with the other tenants'
+  // load (up to 50 % between runs of one binary), the least frame much less.
+  double least_ms = std::numeric_limits<double>::infinity();
   for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
     const auto r = detector.detect(in.view());
+    least_ms = std::min(least_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
     found = r.casualties.size();
     benchmark::DoNotOptimize(found);
   }
+  state.counters["least_ms"] = least_ms;
   state.counters["points"] = static_cast<double>(in.points.size());
   state.counters["casualties"] = static_cast<double>(found);
   reportMemory(state);
@@ -258,7 +267,10 @@ const int registered = [] {
   const char* stages[] = {"ground", "project", "grid", "match"};
   for (const auto& [name, in] : inputs()) {
     const bool scale = name.rfind("scale_", 0) == 0 || name.rfind("grid_", 0) == 0;
-    benchmark::RegisterBenchmark(("gppc/" + name).c_str(), BM_gppc, name)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+    benchmark::RegisterBenchmark(("gppc/" + name).c_str(), BM_gppc, name)
+        ->Unit(benchmark::kMillisecond)
+        ->MinTime(1.0)
+        ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
     if (scale) continue;
     for (int s = 0; s < 4; ++s)
       benchmark::RegisterBenchmark(("gppc_" + std::string(stages[s]) + "/" + name).c_str(), BM_gppc_stage, name, s)
