@@ -55,6 +55,17 @@ constexpr float kCoarseScreen = 0.8f;
 constexpr float kRefineScreen = 0.9f;
 constexpr float kProfileWeight = 0.1f;    // share of the score's factor given to the height profile
 constexpr float kReliefWeight = 0.8f;     // ... and to the relief (the rest is constant)
+// The first pass of placementScoreAt() sums whole units of the score in 16-bit lanes: a unit is
+// 1 / kScoreUnits of one cell's full credit, and heights are in kHeightUnit. The weights are whole
+// units (0.5 = 120, 1 = 240, 0.2 = 48) and a height that disagrees by d millimetres earns 120 - d
+// units, so the first pass's sums are exact for heights rounded to the millimetre (the shape
+// factor's pass reads the heights as they are).
+constexpr int kScoreUnits = 240;
+constexpr float kHeightUnit = 0.001f;  // [m]
+constexpr int kCreditUnits = static_cast<int>(kHeightWeight * kScoreUnits + 0.5f);
+static_assert(kCreditUnits == static_cast<int>(kHeightTolerance / kHeightUnit + 0.5f),
+              "a millimetre of height disagreement must cost one unit of credit");
+constexpr int kFlushBlocks = 128;  // 16-bit lanes hold this many blocks' sums (128 * 240 < 2^15)
 constexpr float kShadowTop = 0.35f;       // highest obstacle whose shadow may hide part of a body [m]
 constexpr float kMaxShadow = 3.0f;        // longest shadow followed [m]
 
@@ -67,14 +78,20 @@ struct Block {
   std::uint8_t lanes;
 };
 /// A template rotated and sampled on one level's cells, as blocks of cells along the grid's
-/// rows, so that the matcher reads the grid four contiguous cells at a time.
+/// rows, so that the matcher reads the grid several contiguous cells at a time: the first pass
+/// of placementScoreAt() eight 16-bit cells (the wide blocks), the shape factor's four floats.
 struct Rotated {
-  std::vector<Block> body;          // the screening sample's blocks first (rows dr = 0 mod kScreenRows)
-  std::vector<float> h;             // expected height of each block's cells, kLanes a block
+  // The body for the first pass: the screening sample's blocks first (rows dr = 0 mod
+  // kScreenRows), then the other rows.
+  std::vector<Block> wide;
+  std::vector<std::int16_t> wide_h;  // expected height of each block's cells [kHeightUnit]
+  std::size_t wide_screen_blocks = 0;  // blocks of the screening sample
+  std::vector<Block> wide_ring;        // the ring
+  // The body for the shape factor, kLanes cells a block.
+  std::vector<Block> body;
+  std::vector<float> h;             // expected height of each block's cells [m]
   std::vector<std::uint8_t> slice;  // ... and its kSliceLength slice along the long axis
-  std::vector<Block> ring;          // the ring's blocks
   std::size_t cells = 0;            // body cells
-  std::size_t screen_blocks = 0;    // blocks of the screening sample
   int slices = 0;
   int slice_min_cells = 1;  // occupied cells that make a slice count
   // Bounding box of the cells read (a block's unused lanes included).
@@ -87,10 +104,23 @@ constexpr float kNoHeight = 1e4f;
 
 using detail::absOf;
 using detail::kLanes;
+using detail::kWideLanes;
 using detail::Lanes;
 using detail::loadLanes;
+using detail::loadWide;
+using detail::maxOf;
 using detail::positivePart;
 using detail::sumOfLanes;
+using detail::sumOfWide;
+using detail::WideLanes;
+
+/// Height of a cell that is not occupied in the first pass's units: far from any template
+/// height, it earns no credit.
+constexpr std::int16_t kNoHeightUnits = 30000;
+/// A height [m] in the first pass's units.
+std::int16_t heightUnits(float h) {
+  return static_cast<std::int16_t>(std::clamp(std::lround(h / kHeightUnit), 0L, 20000L));
+}
 
 /// The grid at one resolution, as cell states and heights, and laid out for the matcher's
 /// inner loop: one array per quantity, so that a run of template cells reads contiguous
@@ -103,9 +133,12 @@ struct LevelMap {
   /// Per cell, with a margin of `pad` off-grid cells on every side so that placements near the
   /// edge need no bounds checks: cell (x, y) is at at(x, y).
   std::vector<float> top;       // height where occupied, else kNoHeight
-  std::vector<float> evidence;  // what a body cell here adds to the score's sum, before the height credit
-  std::vector<float> known;     // 1 where seen (occupied or free), else 0
   std::vector<float> occupied;  // 1 where occupied, else 0
+  // For the first pass, in its units (see kScoreUnits):
+  std::vector<std::int16_t> top_units;   // height where occupied, else kNoHeightUnits
+  std::vector<std::int16_t> evidence;    // what a body cell here adds to the sum, before the height credit
+  std::vector<std::int16_t> known;       // 1 where seen (occupied or free), else 0
+  std::vector<std::int16_t> occupied_wide;  // 1 where occupied, else 0
   int pad = 0, stride = 0;
   float occluded_credit = 0.0f;  // what a body cell in the shadow of an obstacle earns
   void pack(int margin);
@@ -119,15 +152,19 @@ struct LevelMap {
 
 void LevelMap::pack(int margin) {
   // By state: kUnknown, kOccupied, kFree, kNearFree, kOccluded (see placementScore()).
-  const float evidence_of[] = {0.0f, kOccupiedBase, -kFreePenalty, -kNearFreePenalty, occluded_credit};
+  const auto units = [](float x) { return static_cast<std::int16_t>(std::lround(x * kScoreUnits)); };
+  const std::int16_t evidence_of[] = {0, units(kOccupiedBase), units(-kFreePenalty), units(-kNearFreePenalty),
+                                      units(occluded_credit)};
   pad = margin;
   stride = cols + 2 * pad;
-  // kLanes extra cells at the end: the last run's block may read past the last row's margin.
-  const std::size_t size = static_cast<std::size_t>(stride) * (rows + 2 * pad) + kLanes;
+  // kWideLanes extra cells at the end: the last run's block may read past the last row's margin.
+  const std::size_t size = static_cast<std::size_t>(stride) * (rows + 2 * pad) + kWideLanes;
   top.assign(size, kNoHeight);
-  evidence.assign(size, 0.0f);
-  known.assign(size, 0.0f);
   occupied.assign(size, 0.0f);
+  top_units.assign(size, kNoHeightUnits);
+  evidence.assign(size, 0);
+  known.assign(size, 0);
+  occupied_wide.assign(size, 0);
   for (int y = 0; y < rows; ++y)
     for (int x = 0; x < cols; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * cols + x;
@@ -135,9 +172,11 @@ void LevelMap::pack(int margin) {
       const std::ptrdiff_t j = at(x0 + x, y0 + y);
       const bool occ = st == kOccupied;
       top[j] = occ ? height[i] : kNoHeight;
+      occupied[j] = occ;
+      top_units[j] = occ ? heightUnits(height[i]) : kNoHeightUnits;
       evidence[j] = evidence_of[st];
       known[j] = st != kUnknown && st != kOccluded;
-      occupied[j] = occ;
+      occupied_wide[j] = occ;
     }
 }
 
@@ -193,8 +232,8 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   // The runs of the cells where `is` holds along each row, every kScreenRows-th row first (the
   // screening sample, spread over the whole body at any rotation), then the other rows phase by
   // phase, cut into blocks; `add` takes each block's kLanes cells (-1: an unused lane).
-  const auto blocksOf = [&](const auto& is, std::vector<Block>& blocks, std::size_t& sample_blocks,
-                            std::size_t& cells, const auto& add) {
+  const auto blocksOf = [&](const auto& is, int block_lanes, std::vector<Block>& blocks,
+                            std::size_t& sample_blocks, std::size_t& cells, const auto& add) {
     for (int phase = 0; phase < kScreenRows; ++phase) {
       for (int dr = -R; dr <= R; ++dr) {
         if (((dr % kScreenRows) + kScreenRows) % kScreenRows != phase) continue;
@@ -203,12 +242,12 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
           if (!is(index(dc))) continue;
           const int from = dc;
           while (dc <= R && is(index(dc))) ++dc;
-          for (int k = from; k < dc; k += kLanes) {
-            const int lanes = std::min(kLanes, dc - k);
+          for (int k = from; k < dc; k += block_lanes) {
+            const int lanes = std::min(block_lanes, dc - k);
             blocks.push_back({static_cast<std::int16_t>(k), static_cast<std::int16_t>(dr),
                               static_cast<std::uint8_t>(lanes)});
-            for (int i = 0; i < kLanes; ++i) add(i < lanes ? index(k + i) : -1);
-            out.lo_dc = std::min(out.lo_dc, k), out.hi_dc = std::max(out.hi_dc, k + kLanes - 1);
+            for (int i = 0; i < block_lanes; ++i) add(i < lanes ? index(k + i) : -1);
+            out.lo_dc = std::min(out.lo_dc, k), out.hi_dc = std::max(out.hi_dc, k + block_lanes - 1);
             out.lo_dr = std::min(out.lo_dr, dr), out.hi_dr = std::max(out.hi_dr, dr);
           }
           cells += static_cast<std::size_t>(dc - from);
@@ -217,15 +256,18 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
       if (phase == 0) sample_blocks = blocks.size();
     }
   };
-  blocksOf([&body](std::ptrdiff_t i) { return body[i] != 0; }, out.body, out.screen_blocks, out.cells,
-           [&](std::ptrdiff_t i) {
-             out.h.push_back(i < 0 ? 0.0f : canvas[i]);
-             out.slice.push_back(i < 0 ? 0 : slice[i]);
-             if (i >= 0) out.slices = std::max(out.slices, slice[i] + 1);
-           });
-  std::size_t ring_cells = 0, ring_sample_blocks = 0;
-  blocksOf([&](std::ptrdiff_t i) { return near[i] != 0 && !body[i]; }, out.ring, ring_sample_blocks,
-           ring_cells, [](std::ptrdiff_t) {});
+  const auto isBody = [&body](std::ptrdiff_t i) { return body[i] != 0; };
+  const auto isRing = [&](std::ptrdiff_t i) { return near[i] != 0 && !body[i]; };
+  std::size_t cells = 0, unused = 0;
+  blocksOf(isBody, kWideLanes, out.wide, out.wide_screen_blocks, out.cells,
+           [&](std::ptrdiff_t i) { out.wide_h.push_back(i < 0 ? 0 : heightUnits(canvas[i])); });
+  blocksOf(isBody, kLanes, out.body, unused, cells, [&](std::ptrdiff_t i) {
+    out.h.push_back(i < 0 ? 0.0f : canvas[i]);
+    out.slice.push_back(i < 0 ? 0 : slice[i]);
+    if (i >= 0) out.slices = std::max(out.slices, slice[i] + 1);
+  });
+  // The ring is counted whole once a placement passes the screen: no sample of it.
+  blocksOf(isRing, kWideLanes, out.wide_ring, unused, cells, [](std::ptrdiff_t) {});
   return out;
 }
 
@@ -284,15 +326,17 @@ float reliefOf(const std::array<float, kMaxSlices>& top, const std::array<int, k
 ///
 /// Pruning is exact: with `rem` body cells left, boundOf() bounds the final score over every way
 /// the rest could turn out (see there), less the ring's penalty once counted, and the factor is
-/// at most 1. (The screen is not exact: see kCoarseScreen.)
-template <bool kInside>
+/// at most 1. (The screen is not exact: see kCoarseScreen.) With kReference, the first pass is
+/// worked out cell by cell in floating point, without pruning: the oracle of the fast one.
+template <bool kInside, bool kReference = false>
 float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, float prune_below,
                        float screen_below) {
   const float n = static_cast<float>(t.cells);
   // The normaliser of a sum over `known` known body cells (see above).
   const float min_known = kMinKnown * n;
   const auto normFor = [n, min_known](float known) { return std::sqrt(n * std::max(known, min_known)); };
-  const float occluded_credit = m.occluded_credit;
+  // What the first pass's units give an occluded cell (see LevelMap::pack()).
+  const float occluded_credit = static_cast<float>(std::lround(m.occluded_credit * kScoreUnits)) / kScoreUnits;
   // The highest final score with `rem` cells left, x of them occupied (each earns at most 1) and
   // the rest occluded (each earns occluded_credit and is not known). On [0, x_j], where the
   // normaliser is floored, the score grows with x; beyond, it first falls then rises: the
@@ -317,61 +361,105 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
       return v;
     }
   };
+  // The same for kWideLanes cells of one of the first pass's arrays.
+  const auto wideOf = [&](const std::vector<std::int16_t>& a, const Block& b, std::int16_t off) -> WideLanes {
+    if constexpr (kInside) {
+      return loadWide(a.data() + origin + static_cast<std::ptrdiff_t>(b.dr) * m.stride + b.dc);
+    } else {
+      WideLanes v;
+      for (int i = 0; i < kWideLanes; ++i) {
+        const int x = col + b.dc + i, y = row + b.dr;
+        v[i] = m.contains(x, y) ? a[static_cast<std::size_t>(m.at(x, y))] : off;
+      }
+      return v;
+    }
+  };
   // Lane masks of a block, by the number of template cells it holds.
   static constexpr Lanes kUsed[kLanes + 1] = {{0, 0, 0, 0}, {1, 0, 0, 0}, {1, 1, 0, 0}, {1, 1, 1, 0}, {1, 1, 1, 1}};
+  static constexpr WideLanes kUsedWide[kWideLanes + 1] = {
+      {0, 0, 0, 0, 0, 0, 0, 0},         {-1, 0, 0, 0, 0, 0, 0, 0},        {-1, -1, 0, 0, 0, 0, 0, 0},
+      {-1, -1, -1, 0, 0, 0, 0, 0},      {-1, -1, -1, -1, 0, 0, 0, 0},     {-1, -1, -1, -1, -1, 0, 0, 0},
+      {-1, -1, -1, -1, -1, -1, 0, 0},   {-1, -1, -1, -1, -1, -1, -1, 0},  {-1, -1, -1, -1, -1, -1, -1, -1}};
   // Occupied ring cells cost kRingPenalty each, whatever the body cells turn out to be: once a
   // placement passes the screen, they are counted and the bound subtracts their cost. A
   // placement off a body's axis has parts of the body in its ring, and is pruned there and then.
   // (The whole ring at once: a sample of it there and the rest at the end pruned later, and was
-  // no faster.)
-  // Four running sums, not one chain of additions: counts of whole cells, exact in any order.
+  // no faster.) A ring has fewer than 2^15 cells, so one lane's count cannot overflow.
   const auto ringPenalty = [&] {
-    Lanes occupied[4] = {};
-    const std::size_t blocks = t.ring.size();
+    WideLanes occupied[2] = {};
+    const std::size_t blocks = t.wide_ring.size();
     std::size_t i = 0;
-    for (; i + 4 <= blocks; i += 4)
-      for (std::size_t k = 0; k < 4; ++k) occupied[k] += kUsed[t.ring[i + k].lanes] * cellsOf(m.occupied, t.ring[i + k], 0.0f);
-    for (; i < blocks; ++i) occupied[0] += kUsed[t.ring[i].lanes] * cellsOf(m.occupied, t.ring[i], 0.0f);
-    return kRingPenalty * sumOfLanes((occupied[0] + occupied[1]) + (occupied[2] + occupied[3]));
+    for (; i + 2 <= blocks; i += 2)
+      for (std::size_t k = 0; k < 2; ++k)
+        occupied[k] += kUsedWide[t.wide_ring[i + k].lanes] & wideOf(m.occupied_wide, t.wide_ring[i + k], 0);
+    if (i < blocks) occupied[0] += kUsedWide[t.wide_ring[i].lanes] & wideOf(m.occupied_wide, t.wide_ring[i], 0);
+    return kRingPenalty * static_cast<float>(sumOfWide(occupied[0] + occupied[1]));
   };
-  // 1. The sum and the known cells, four cells at a time and branch-free: a cell's evidence by
-  //    state is laid out, and a cell that is not occupied has a height that earns no credit.
-  //    Checked between chunks of blocks: the screen after the sample, the bound every 64 cells.
-  Lanes sum_lanes{}, known_lanes{};
-  const Lanes one{1, 1, 1, 1};
-  const Lanes weight = one * kHeightWeight, inv_tolerance = one * (1.0f / kHeightTolerance);
-  const Block* blocks = t.body.data();
-  const float* expected = t.h.data();
-  float ring = 0.0f;
-  bool ring_counted = false;
-  const bool screening = screen_below > 0.0f;
-  const std::size_t total = t.body.size();
-  constexpr std::size_t kChunk = 64 / kLanes;
-  std::size_t done = 0;  // body cells summed
-  for (std::size_t i = 0; i < total;) {
-    const bool sample_now = screening && i < t.screen_blocks;
-    const std::size_t stop = sample_now ? t.screen_blocks : std::min(total, i + kChunk);
-    for (; i < stop; ++i) {
-      const Block& b = blocks[i];
-      const Lanes used = kUsed[b.lanes];
-      const Lanes top = cellsOf(m.top, b, kNoHeight);
-      const Lanes credit = positivePart(one - absOf(top - loadLanes(expected + kLanes * i)) * inv_tolerance);
-      sum_lanes += used * (cellsOf(m.evidence, b, 0.0f) + weight * credit);
-      known_lanes += used * cellsOf(m.known, b, 0.0f);
-      done += b.lanes;
+  float sum = 0.0f, norm = 1.0f;
+  if constexpr (kReference) {
+    // The oracle of the first pass: cell by cell from the cell states, heights in metres.
+    float known = 0.0f;
+    for (std::size_t i = 0; i < t.body.size(); ++i)
+      for (int k = 0; k < t.body[i].lanes; ++k) {
+        const int x = col + t.body[i].dc + k, y = row + t.body[i].dr;
+        const std::size_t j = static_cast<std::size_t>(y - m.y0) * m.cols + (x - m.x0);
+        const std::uint8_t st = m.contains(x, y) ? m.state[j] : std::uint8_t{kUnknown};
+        const float expected = t.h[kLanes * i + static_cast<std::size_t>(k)];
+        if (st == kOccupied)
+          sum += kOccupiedBase + kHeightWeight * std::max(0.0f, 1.0f - std::abs(m.height[j] - expected) / kHeightTolerance);
+        sum += st == kFree ? -kFreePenalty : st == kNearFree ? -kNearFreePenalty : st == kOccluded ? m.occluded_credit : 0.0f;
+        known += st == kOccupied || st == kFree || st == kNearFree;
+      }
+    for (const Block& b : t.wide_ring)
+      for (int k = 0; k < b.lanes; ++k) {
+        const int x = col + b.dc + k, y = row + b.dr;
+        if (m.contains(x, y) && m.state[static_cast<std::size_t>(y - m.y0) * m.cols + (x - m.x0)] == kOccupied)
+          sum -= kRingPenalty;
+      }
+    norm = normFor(known);
+  } else {
+    // 1. The sum and the known cells, eight cells at a time in whole units (kScoreUnits) and
+    //    branch-free: a cell's evidence by state is laid out, and a cell that is not occupied has
+    //    a height that earns no credit. Checked between chunks of blocks: the screen after the
+    //    sample, the bound every 64 cells.
+    const WideLanes credit_units = WideLanes{} + static_cast<std::int16_t>(kCreditUnits);
+    const Block* blocks = t.wide.data();
+    const std::int16_t* expected = t.wide_h.data();
+    float ring = 0.0f;
+    bool ring_counted = false;
+    const bool screening = screen_below > 0.0f;
+    const std::size_t total = t.wide.size();
+    constexpr std::size_t kChunk = 64 / kWideLanes;
+    int sum_units = 0, known_cells = 0, done = 0;  // over the body cells summed so far
+    for (std::size_t i = 0; i < total;) {
+      const bool sample_now = screening && i < t.wide_screen_blocks;
+      const std::size_t stop = sample_now ? t.wide_screen_blocks : std::min(total, i + kChunk);
+      while (i < stop) {
+        WideLanes sum_lanes{}, known_lanes{};
+        for (const std::size_t end = std::min(stop, i + kFlushBlocks); i < end; ++i) {
+          const Block& b = blocks[i];
+          const WideLanes used = kUsedWide[b.lanes];
+          const WideLanes d = wideOf(m.top_units, b, kNoHeightUnits) - loadWide(expected + kWideLanes * i);
+          const WideLanes credit = maxOf(credit_units - maxOf(d, -d), WideLanes{});
+          sum_lanes += used & (wideOf(m.evidence, b, 0) + credit);
+          known_lanes += used & wideOf(m.known, b, 0);
+          done += b.lanes;
+        }
+        sum_units += sumOfWide(sum_lanes), known_cells += sumOfWide(known_lanes);
+      }
+      const float so_far = static_cast<float>(sum_units) / kScoreUnits, known = static_cast<float>(known_cells);
+      if (sample_now) {
+        // The sample's score, as if the rest of the body looked the same.
+        const float f = n / static_cast<float>(done);
+        if (f * so_far / normFor(f * known) < screen_below) return -1.0f;
+      }
+      if (!ring_counted) ring = ringPenalty(), ring_counted = true;
+      if (boundOf(so_far - ring, known, n - static_cast<float>(done)) < prune_below) return -1.0f;
     }
-    const float sum = sumOfLanes(sum_lanes), known = sumOfLanes(known_lanes);
-    if (sample_now) {
-      // The sample's score, as if the rest of the body looked the same.
-      const float f = n / static_cast<float>(done);
-      if (f * sum / normFor(f * known) < screen_below) return -1.0f;
-    }
-    if (!ring_counted) ring = ringPenalty(), ring_counted = true;
-    if (boundOf(sum - ring, known, n - static_cast<float>(done)) < prune_below) return -1.0f;
+    if (!ring_counted) ring = ringPenalty();
+    sum = static_cast<float>(sum_units) / kScoreUnits - ring;
+    norm = normFor(static_cast<float>(known_cells));
   }
-  if (!ring_counted) ring = ringPenalty();
-  const float sum = sumOfLanes(sum_lanes) - ring;
-  const float norm = normFor(sumOfLanes(known_lanes));
   if (prune_below > 0.0f && sum < prune_below * norm) return -1.0f;
   if (sum <= 0.0f) return 0.0f;
   // 2. The shape factor, from the occupied cells (a second pass: most placements do not get
@@ -380,10 +468,11 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
   Lanes sh{}, sH{}, shh{}, sHH{}, shH{}, weight_sum{};
   std::array<float, kMaxSlices> slice_top{};
   std::array<float, kMaxSlices> slice_weight{};
-  for (std::size_t i = 0; i < total; ++i) {
-    const Lanes w = kUsed[blocks[i].lanes] * cellsOf(m.occupied, blocks[i], 0.0f);
-    const Lanes h = w * cellsOf(m.top, blocks[i], kNoHeight);
-    const Lanes bh = w * loadLanes(expected + kLanes * i);
+  for (std::size_t i = 0; i < t.body.size(); ++i) {
+    const Block& b = t.body[i];
+    const Lanes w = kUsed[b.lanes] * cellsOf(m.occupied, b, 0.0f);
+    const Lanes h = w * cellsOf(m.top, b, kNoHeight);
+    const Lanes bh = w * loadLanes(t.h.data() + kLanes * i);
     sh += bh, sH += h, shh += bh * bh, sHH += h * h, shH += bh * h, weight_sum += w;
     const std::uint8_t* slice = t.slice.data() + kLanes * i;
     for (int j = 0; j < kLanes; ++j) {
@@ -686,6 +775,7 @@ struct BodyMatcher::Impl {
   }
 
   std::vector<Seed> seeds(const GridMap& g) const;
+  float scoreAt(const GridMap& grid, int t, float rotation, float col, float row, bool reference) const;
   std::vector<BodyMatch> searchSeed(const LevelMap& fine_map, const LevelMap& coarse_map,
                                     const GridMap& g, const Seed& seed) const;
 };
@@ -1074,12 +1164,22 @@ std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
 }
 
 float BodyMatcher::scoreAt(const GridMap& grid, int t, float rotation, float col, float row) const {
+  return impl_->scoreAt(grid, t, rotation, col, row, false);
+}
+
+float BodyMatcher::referenceScoreAt(const GridMap& grid, int t, float rotation, float col, float row) const {
+  return impl_->scoreAt(grid, t, rotation, col, row, true);
+}
+
+float BodyMatcher::Impl::scoreAt(const GridMap& grid, int t, float rotation, float col, float row,
+                                 bool reference) const {
   LevelMap fine_map;
-  fineLevel(grid, impl_->config.occluded_credit, impl_->margin(grid.cell_size), Window{0, 0, grid.cols, grid.rows},
-            fine_map);
-  const int a = impl_->wrap(static_cast<int>(std::lround(rotation / (2.0f * kPi) * impl_->angles)));
-  return placementScore(fine_map, impl_->fine.at(t).at(a), static_cast<int>(std::lround(col)),
-                        static_cast<int>(std::lround(row)), -1e9f);
+  fineLevel(grid, config.occluded_credit, margin(grid.cell_size), Window{0, 0, grid.cols, grid.rows}, fine_map);
+  const Rotated& rt = fine.at(static_cast<std::size_t>(t)).at(
+      static_cast<std::size_t>(wrap(static_cast<int>(std::lround(rotation / (2.0f * kPi) * angles)))));
+  const int c = static_cast<int>(std::lround(col)), r = static_cast<int>(std::lround(row));
+  return reference ? placementScoreAt<false, true>(fine_map, rt, c, r, -1e9f, -1.0f)
+                   : placementScore(fine_map, rt, c, r, -1e9f);
 }
 
 }  // namespace gppc

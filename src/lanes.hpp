@@ -3,6 +3,7 @@
 // transforms points four at a time with it.
 #pragma once
 
+#include <cstdint>
 #include <cstring>
 
 namespace gppc::detail {
@@ -24,5 +25,23 @@ inline Lanes positivePart(Lanes v) {
   return v > zero ? v : zero;
 }
 inline Lanes absOf(Lanes v) { return v < Lanes{} ? -v : v; }
+
+/// Eight 16-bit integers as one SIMD register: the matcher's first pass sums whole units of
+/// its score eight cells at a time (twice the cells of Lanes in the same register, and half
+/// the bytes of the grid read per cell).
+constexpr int kWideLanes = 8;
+using WideLanes = std::int16_t __attribute__((vector_size(16)));
+
+inline WideLanes loadWide(const std::int16_t* p) {
+  WideLanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline WideLanes maxOf(WideLanes a, WideLanes b) { return a > b ? a : b; }  // pmaxsw
+inline int sumOfWide(WideLanes v) {
+  int s = 0;
+  for (int i = 0; i < kWideLanes; ++i) s += v[i];
+  return s;
+}
 
 }  // namespace gppc::detail

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "gppc/body_matcher.hpp"
 
@@ -413,4 +414,41 @@ TEST(BodyMatcher, TheSearchWindowScoresAsTheWholeGrid) {
   const float no_shadow = matcher.scoreAt(without_bar, found[0].template_index, found_rotation,
                                           std::round(at.x()), std::round(at.y()));
   EXPECT_GT(whole, no_shadow + 0.02f);
+}
+
+TEST(BodyMatcher, TheSearchsScoresAreTheReferenceScores) {
+  // The search sums the first part of each score in whole units, its heights rounded to the
+  // millimetre (see kScoreUnits in body_matcher.cpp); referenceScoreAt() works the same score
+  // out cell by cell in floating point. Heights with seeded sub-millimetre noise, a body part
+  // seen and part hidden, with and without shadow credit, placements on the body, off it and
+  // across the grid's edge.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> noise(-0.004f, 0.004f);
+  Eigen::Vector2f centre;
+  GridMap g = partSeenBody(1.0f, &centre);
+  for (std::size_t i = 0; i < g.max_height.size(); ++i)
+    if (g.occupied[i]) g.max_height[i] = std::max(0.0f, g.max_height[i] + noise(rng));
+  const TemplateBank bank = makeDefaultTemplateBank(0.02f, std::vector<float>{1.85f});
+  for (const float credit : {0.0f, 0.3f}) {
+    MatchConfig config;
+    config.occluded_credit = credit;
+    const BodyMatcher matcher(bank, config);
+    const Eigen::Vector2f cell = g.toCell(centre);
+    float worst = 0.0f, total = 0.0f, best = 0.0f;
+    int placements = 0;
+    for (int t = 0; t < 3; ++t)
+      for (int a = 0; a < 72; a += 9)
+        for (const Eigen::Vector2f at : {Eigen::Vector2f(cell.x(), cell.y()), Eigen::Vector2f(cell.x() + 7, cell.y() - 4),
+                                         Eigen::Vector2f(cell.x() - 20, cell.y() + 12), Eigen::Vector2f(3.0f, cell.y())}) {
+          const float rotation = static_cast<float>(a) * 5.0f * float(M_PI) / 180.0f;
+          const float fast = matcher.scoreAt(g, t, rotation, std::round(at.x()), std::round(at.y()));
+          const float exact = matcher.referenceScoreAt(g, t, rotation, std::round(at.x()), std::round(at.y()));
+          worst = std::max(worst, std::abs(fast - exact));
+          total += std::abs(fast - exact), best = std::max(best, exact);
+          ++placements;
+        }
+    EXPECT_GT(best, 0.5f) << "credit " << credit;  // the body is among the placements
+    EXPECT_LT(worst, 3e-4f) << "credit " << credit;
+    EXPECT_LT(total / static_cast<float>(placements), 2e-5f) << "credit " << credit;
+  }
 }

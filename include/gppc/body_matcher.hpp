@@ -58,6 +58,11 @@ class BodyMatcher {
   /// For tests and diagnostics.
   [[nodiscard]] float scoreAt(const GridMap& grid, int t, float rotation, float col,
                               float row) const;
+  /// The same score worked out cell by cell in floating point. The search sums the evidence in
+  /// whole units, its heights rounded to the millimetre, which moves a score by up to ~2e-3;
+  /// this is the exact computation that tests compare it with.
+  [[nodiscard]] float referenceScoreAt(const GridMap& grid, int t, float rotation, float col,
+                                       float row) const;
   [[nodiscard]] const TemplateBank& bank() const;
 
  private:
