@@ -345,6 +345,18 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
     const auto at = [&](float x) { return (s + x + occluded_credit * (rem - x)) / normFor(kn + x); };
     return std::max({at(0.0f), at(std::clamp(min_known - kn, 0.0f, rem)), at(rem)});
   };
+  // Whether sum / normFor(known) < bar, without the root and the division when bar > 0 (the
+  // checks between chunks are a good part of the work of a placement pruned late).
+  const auto below = [&](float sum, float known, float bar) {
+    if (!(bar > 0.0f)) return sum / normFor(known) < bar;
+    return sum <= 0.0f || sum * sum < bar * bar * n * std::max(known, min_known);
+  };
+  // boundOf(s, kn, rem) < bar.
+  const auto boundBelow = [&](float s, float kn, float rem, float bar) {
+    if (!(bar > 0.0f)) return boundOf(s, kn, rem) < bar;
+    const auto at = [&](float x) { return below(s + x + occluded_credit * (rem - x), kn + x, bar); };
+    return at(0.0f) && at(std::clamp(min_known - kn, 0.0f, rem)) && at(rem);
+  };
   // A block's four cells of one of the level's arrays. Inside the grid (the placement's
   // bounding box checked once by the caller) they are read without bounds checks; outside, a
   // cell off the grid reads `off` (unknown).
@@ -451,10 +463,10 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
       if (sample_now) {
         // The sample's score, as if the rest of the body looked the same.
         const float f = n / static_cast<float>(done);
-        if (f * so_far / normFor(f * known) < screen_below) return -1.0f;
+        if (below(f * so_far, f * known, screen_below)) return -1.0f;
       }
       if (!ring_counted) ring = ringPenalty(), ring_counted = true;
-      if (boundOf(so_far - ring, known, n - static_cast<float>(done)) < prune_below) return -1.0f;
+      if (boundBelow(so_far - ring, known, n - static_cast<float>(done), prune_below)) return -1.0f;
     }
     if (!ring_counted) ring = ringPenalty();
     sum = static_cast<float>(sum_units) / kScoreUnits - ring;
