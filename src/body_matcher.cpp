@@ -65,7 +65,10 @@ constexpr float kHeightUnit = 0.001f;  // [m]
 constexpr int kCreditUnits = static_cast<int>(kHeightWeight * kScoreUnits + 0.5f);
 static_assert(kCreditUnits == static_cast<int>(kHeightTolerance / kHeightUnit + 0.5f),
               "a millimetre of height disagreement must cost one unit of credit");
-constexpr int kFlushBlocks = 128;  // 16-bit lanes hold this many blocks' sums (128 * 240 < 2^15)
+constexpr int kFlushBlocks = 128;
+// Heights that bound a template's [kHeightUnit]: a template whose highest cell is at most
+// kCapHeights[k] is bounded with the level's k-th cap (LevelMap::cap_prefix).
+constexpr std::array<int, 3> kCapHeights = {300, 400, 520};  // 16-bit lanes hold this many blocks' sums (128 * 240 < 2^15)
 constexpr float kShadowTop = 0.35f;       // highest obstacle whose shadow may hide part of a body [m]
 constexpr float kMaxShadow = 3.0f;        // longest shadow followed [m]
 
@@ -77,6 +80,10 @@ struct Block {
   std::int16_t dc, dr;
   std::uint8_t lanes;
 };
+/// Cells [dc, dc + length) of row dr from the placement's cell: a run of template cells.
+struct Run {
+  std::int16_t dc, dr, length;
+};
 /// A template rotated and sampled on one level's cells, as blocks of cells along the grid's
 /// rows, so that the matcher reads the grid several contiguous cells at a time: the first pass
 /// of placementScoreAt() eight 16-bit cells (the wide blocks), the shape factor's four floats.
@@ -87,6 +94,8 @@ struct Rotated {
   std::vector<std::int16_t> wide_h;  // expected height of each block's cells [kHeightUnit]
   std::size_t wide_screen_blocks = 0;  // blocks of the screening sample
   std::vector<Block> wide_ring;        // the ring
+  std::vector<Run> runs;               // the body's runs, for the cap bound
+  int cap = -1;                        // its cap (kCapHeights), -1: none bounds it
   // The body for the shape factor, kLanes cells a block.
   std::vector<Block> body;
   std::vector<float> h;             // expected height of each block's cells [m]
@@ -139,9 +148,18 @@ struct LevelMap {
   std::vector<std::int16_t> evidence;    // what a body cell here adds to the sum, before the height credit
   std::vector<std::int16_t> known;       // 1 where seen (occupied or free), else 0
   std::vector<std::int16_t> occupied_wide;  // 1 where occupied, else 0
+  /// With caps (the half-resolution level): along each padded row, prefix sums of the most a
+  /// body cell here can add to the first pass's sum for a template no higher than
+  /// kCapHeights[k], and of the known cells. A run's sum is then two reads (see capBelow in
+  /// placementScoreAt()). Entry (x, y) is at prefixAt(x, y); rows have stride + 1 entries.
+  std::array<std::vector<std::int32_t>, kCapHeights.size()> cap_prefix;
+  std::vector<std::int32_t> known_prefix;
   int pad = 0, stride = 0;
   float occluded_credit = 0.0f;  // what a body cell in the shadow of an obstacle earns
-  void pack(int margin);
+  void pack(int margin, bool caps = false);
+  [[nodiscard]] std::ptrdiff_t prefixAt(int x, int y) const {
+    return static_cast<std::ptrdiff_t>(y - y0 + pad) * (stride + 1) + x - x0 + pad;
+  }
   [[nodiscard]] std::ptrdiff_t at(int x, int y) const {
     return static_cast<std::ptrdiff_t>(y - y0 + pad) * stride + x - x0 + pad;
   }
@@ -150,7 +168,7 @@ struct LevelMap {
   }
 };
 
-void LevelMap::pack(int margin) {
+void LevelMap::pack(int margin, bool caps) {
   // By state: kUnknown, kOccupied, kFree, kNearFree, kOccluded (see placementScore()).
   const auto units = [](float x) { return static_cast<std::int16_t>(std::lround(x * kScoreUnits)); };
   const std::int16_t evidence_of[] = {0, units(kOccupiedBase), units(-kFreePenalty), units(-kNearFreePenalty),
@@ -178,6 +196,39 @@ void LevelMap::pack(int margin) {
       known[j] = st != kUnknown && st != kOccluded;
       occupied_wide[j] = occ;
     }
+  for (auto& p : cap_prefix) p.clear();
+  known_prefix.clear();
+  if (!caps) return;
+  // A cell seen occupied at height h earns at most the full credit when h <= H, less a unit
+  // per millimetre above (a template cell of expected height e <= H earns 120 - |h - e| units):
+  // an upper bound of its sum for every template no higher than H. The others' are exact.
+  // Off the grid every cell adds 0: the pad rows' sums are 0, the left pad's 0 and the right
+  // pad's the row's total, so only the grid's cells are summed, all caps in one pass.
+  const std::size_t entries = static_cast<std::size_t>(rows + 2 * pad) * (stride + 1);
+  known_prefix.assign(entries, 0);
+  for (auto& p : cap_prefix) p.assign(entries, 0);
+  constexpr std::size_t kCaps = kCapHeights.size();
+  for (int y = 0; y < rows; ++y) {
+    const std::size_t cell = static_cast<std::size_t>(at(x0, y0 + y));
+    const std::size_t entry = static_cast<std::size_t>(prefixAt(x0, y0 + y)) + 1;
+    std::array<std::int32_t, kCaps> sum{};
+    std::int32_t seen = 0;
+    std::array<std::int32_t*, kCaps> out{};
+    for (std::size_t k = 0; k < kCaps; ++k) out[k] = cap_prefix[k].data() + entry;
+    std::int32_t* seen_out = known_prefix.data() + entry;
+    for (int x = 0; x < cols + pad; ++x) {
+      if (x < cols) {
+        const std::size_t j = cell + static_cast<std::size_t>(x);
+        const int e = evidence[j], h = top_units[j];
+        const bool occ = occupied_wide[j] != 0;
+        for (std::size_t k = 0; k < kCaps; ++k)
+          sum[k] += e + (occ ? std::max(0, kCreditUnits - std::max(0, h - kCapHeights[k])) : 0);
+        seen += known[j];
+      }
+      for (std::size_t k = 0; k < kCaps; ++k) out[k][x] = sum[k];
+      seen_out[x] = seen;
+    }
+  }
 }
 
 /// Buffers of the whole-grid passes, kept between calls on one thread. A LiDAR's grid has over
@@ -268,6 +319,16 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   });
   // The ring is counted whole once a placement passes the screen: no sample of it.
   blocksOf(isRing, kWideLanes, out.wide_ring, unused, cells, [](std::ptrdiff_t) {});
+  for (int dr = -R; dr <= R; ++dr)
+    for (int dc = -R; dc <= R; ++dc) {
+      if (!isBody(static_cast<std::ptrdiff_t>(dr + R) * side + (dc + R))) continue;
+      const int from = dc;
+      while (dc <= R && isBody(static_cast<std::ptrdiff_t>(dr + R) * side + (dc + R))) ++dc;
+      out.runs.push_back({static_cast<std::int16_t>(from), static_cast<std::int16_t>(dr), static_cast<std::int16_t>(dc - from)});
+    }
+  const int highest = out.wide_h.empty() ? 0 : *std::max_element(out.wide_h.begin(), out.wide_h.end());
+  for (std::size_t k = kCapHeights.size(); k-- > 0;)
+    if (highest <= kCapHeights[k]) out.cap = static_cast<int>(k);
   return out;
 }
 
@@ -433,7 +494,9 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
     // 1. The sum and the known cells, eight cells at a time in whole units (kScoreUnits) and
     //    branch-free: a cell's evidence by state is laid out, and a cell that is not occupied has
     //    a height that earns no credit. Checked between chunks of blocks: the screen after the
-    //    sample, the bound every 64 cells.
+    //    sample, then the ring's cost and the cap bound, then the bound every 256 cells (every
+    //    64, before the cap bound, cost more than the placements it pruned sooner: counted
+    //    instructions of matching, office1 1.70 -> 1.61 G, paper16 and LiDAR 1-2 % fewer).
     const WideLanes credit_units = WideLanes{} + static_cast<std::int16_t>(kCreditUnits);
     const Block* blocks = t.wide.data();
     const std::int16_t* expected = t.wide_h.data();
@@ -441,7 +504,7 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
     bool ring_counted = false;
     const bool screening = screen_below > 0.0f;
     const std::size_t total = t.wide.size();
-    constexpr std::size_t kChunk = 64 / kWideLanes;
+    constexpr std::size_t kChunk = 256 / kWideLanes;
     int sum_units = 0, known_cells = 0, done = 0;  // over the body cells summed so far
     for (std::size_t i = 0; i < total;) {
       const bool sample_now = screening && i < t.wide_screen_blocks;
@@ -465,8 +528,27 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
         const float f = n / static_cast<float>(done);
         if (below(f * so_far, f * known, screen_below)) return -1.0f;
       }
+      const bool ring_now = !ring_counted;
       if (!ring_counted) ring = ringPenalty(), ring_counted = true;
       if (boundBelow(so_far - ring, known, n - static_cast<float>(done), prune_below)) return -1.0f;
+      if (ring_now) {
+        if constexpr (kInside) {
+          // The cap bound, once the screen is passed: the most the whole body can earn, two
+          // reads a run, against the known cells it has (exact: see LevelMap::cap_prefix). It
+          // prunes where the grid is occupied but too high for the template (furniture).
+          if (t.cap >= 0 && !m.known_prefix.empty() && prune_below > 0.0f) {
+            const std::ptrdiff_t entry = m.prefixAt(col, row), entries = m.stride + 1;
+            const std::int32_t* caps = m.cap_prefix[static_cast<std::size_t>(t.cap)].data() + entry;
+            const std::int32_t* seen = m.known_prefix.data() + entry;
+            int cap = 0, seen_cells = 0;
+            for (const Run& r : t.runs) {
+              const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(r.dr) * entries + r.dc;
+              cap += caps[o + r.length] - caps[o], seen_cells += seen[o + r.length] - seen[o];
+            }
+            if (below(static_cast<float>(cap) / kScoreUnits - ring, static_cast<float>(seen_cells), prune_below)) return -1.0f;
+          }
+        }
+      }
     }
     if (!ring_counted) ring = ringPenalty();
     sum = static_cast<float>(sum_units) / kScoreUnits - ring;
@@ -693,7 +775,7 @@ void coarseLevel(const LevelMap& f, LevelMap& m) {
     }
   markNearFree(m, 1);
   m.occluded_credit = f.occluded_credit;
-  m.pack(margin);
+  m.pack(margin, /*caps=*/true);
 }
 
 struct Seed {

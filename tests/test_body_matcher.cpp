@@ -178,6 +178,39 @@ TEST(BodyMatcher, SearchReachesTheExhaustiveBest) {
   }
 }
 
+TEST(BodyMatcher, SearchReachesTheExhaustiveBestBesideFurniture) {
+  // The same beside a bench 0.55 m high, higher than any template: the half-resolution search
+  // prunes placements over it by the most its cells could earn (LevelMap::cap_prefix), an exact
+  // bound, so the search must still reach the exhaustive best.
+  const BodyMatcher matcher(makeDefaultTemplateBank(0.02f), MatchConfig{});
+  const Eigen::Vector2f centre(2.0f, 2.0f);
+  GridMap g = gridWithBody({1.75f, 1.0f}, standardPoses()[0], centre, 0.3f);
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      const Eigen::Vector2f p = g.cellCenter(static_cast<float>(c), static_cast<float>(r));
+      if (p.x() > 1.2f && p.x() < 2.6f && p.y() > 2.55f && p.y() < 3.05f) {
+        const std::size_t i = g.index(c, r);
+        g.occupied[i] = 1, g.free[i] = 0, g.max_height[i] = 0.55f;
+      }
+    }
+  const auto found = matcher.match(g);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_LT((found[0].center - centre).norm(), 0.1f);
+  // Every rotation within 30 degrees of the one found and every position within 3 cells
+  // (scoreAt rebuilds the levels per call: the full circle would take ten seconds).
+  const BodyTemplate& t = matcher.bank().templates.at(static_cast<std::size_t>(found[0].template_index));
+  const float rotation = found[0].heading - std::atan2(t.head.y() - t.feet.y(), t.head.x() - t.feet.x());
+  const Eigen::Vector2f cell = g.toCell(centre);
+  float exhaustive = 0.0f;
+  for (int a = -6; a <= 6; ++a)
+    for (int dr = -3; dr <= 3; ++dr)
+      for (int dc = -3; dc <= 3; ++dc)
+        exhaustive = std::max(exhaustive, matcher.scoreAt(g, found[0].template_index, rotation + a * 5.0f * float(M_PI) / 180.0f,
+                                                          std::round(cell.x()) + dc, std::round(cell.y()) + dr));
+  EXPECT_GE(found[0].score, exhaustive - 0.02f);
+  EXPECT_LE(found[0].score, exhaustive + 1e-4f);
+}
+
 namespace {
 
 /// A 1.85 m supine body lying along the ray from a sensor 0.8 m up at the plane origin, its
