@@ -10,11 +10,11 @@ build-bench/bench/bench_pipeline --benchmark_repetitions=5 --benchmark_report_ag
   --benchmark_out=build-bench/bench.json --benchmark_out_format=json "$@" >&2
 python3 - build-bench/bench.json <<'PY'
 import json, sys
-runs = [b for b in json.load(open(sys.argv[1]))["benchmarks"] if b.get("aggregate_name") == "median"]
-t = {b["run_name"].split("/min_time")[0]: b for b in runs}
+benchmarks = json.load(open(sys.argv[1]))["benchmarks"]
+t = {b["run_name"].split("/min_time")[0]: b for b in benchmarks if b.get("aggregate_name") == "median"}
 # The least frame of all repetitions: the "min" statistic of each repetition's least_ms.
 least = {b["run_name"].split("/min_time")[0]: b.get("least_ms", float('nan'))
-         for b in json.load(open(sys.argv[1]))["benchmarks"] if b.get("aggregate_name") == "min"}
+         for b in benchmarks if b.get("aggregate_name") == "min"}
 print(f"{'input':<24} {'points':>8} {'gppc ms':>9} {'least':>7} {'ground':>7} {'project':>8} {'grid':>6} {'match':>7} {'reference ms':>13} {'ratio':>6} {'peak MiB':>9}")
 for name in sorted({n.split('/', 1)[1] for n in t}):
     g = t.get(f"gppc/{name}")

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <thread>
+#include <type_traits>
 #include <unordered_map>
 
 #include <fmt/format.h>
@@ -65,10 +66,12 @@ constexpr float kHeightUnit = 0.001f;  // [m]
 constexpr int kCreditUnits = static_cast<int>(kHeightWeight * kScoreUnits + 0.5f);
 static_assert(kCreditUnits == static_cast<int>(kHeightTolerance / kHeightUnit + 0.5f),
               "a millimetre of height disagreement must cost one unit of credit");
-constexpr int kFlushBlocks = 128;
+constexpr int kFlushBlocks = 128;  // 16-bit lanes hold this many blocks' sums (128 * 240 < 2^15)
+/// A weight in the first pass's units.
+std::int16_t scoreUnits(float x) { return static_cast<std::int16_t>(std::lround(x * kScoreUnits)); }
 // Heights that bound a template's [kHeightUnit]: a template whose highest cell is at most
 // kCapHeights[k] is bounded with the level's k-th cap (LevelMap::cap_prefix).
-constexpr std::array<int, 3> kCapHeights = {300, 400, 520};  // 16-bit lanes hold this many blocks' sums (128 * 240 < 2^15)
+constexpr std::array<int, 3> kCapHeights = {300, 400, 520};
 constexpr float kShadowTop = 0.35f;       // highest obstacle whose shadow may hide part of a body [m]
 constexpr float kMaxShadow = 3.0f;        // longest shadow followed [m]
 
@@ -150,7 +153,7 @@ struct LevelMap {
   std::vector<std::int16_t> occupied_wide;  // 1 where occupied, else 0
   /// With caps (the half-resolution level): along each padded row, prefix sums of the most a
   /// body cell here can add to the first pass's sum for a template no higher than
-  /// kCapHeights[k], and of the known cells. A run's sum is then two reads (see capBelow in
+  /// kCapHeights[k], and of the known cells. A run's sum is then two reads (the cap bound in
   /// placementScoreAt()). Entry (x, y) is at prefixAt(x, y); rows have stride + 1 entries.
   std::array<std::vector<std::int32_t>, kCapHeights.size()> cap_prefix;
   std::vector<std::int32_t> known_prefix;
@@ -170,9 +173,8 @@ struct LevelMap {
 
 void LevelMap::pack(int margin, bool caps) {
   // By state: kUnknown, kOccupied, kFree, kNearFree, kOccluded (see placementScore()).
-  const auto units = [](float x) { return static_cast<std::int16_t>(std::lround(x * kScoreUnits)); };
-  const std::int16_t evidence_of[] = {0, units(kOccupiedBase), units(-kFreePenalty), units(-kNearFreePenalty),
-                                      units(occluded_credit)};
+  const std::int16_t evidence_of[] = {0, scoreUnits(kOccupiedBase), scoreUnits(-kFreePenalty),
+                                      scoreUnits(-kNearFreePenalty), scoreUnits(occluded_credit)};
   pad = margin;
   stride = cols + 2 * pad;
   // kWideLanes extra cells at the end: the last run's block may read past the last row's margin.
@@ -319,13 +321,14 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   });
   // The ring is counted whole once a placement passes the screen: no sample of it.
   blocksOf(isRing, kWideLanes, out.wide_ring, unused, cells, [](std::ptrdiff_t) {});
-  for (int dr = -R; dr <= R; ++dr)
-    for (int dc = -R; dc <= R; ++dc) {
-      if (!isBody(static_cast<std::ptrdiff_t>(dr + R) * side + (dc + R))) continue;
-      const int from = dc;
-      while (dc <= R && isBody(static_cast<std::ptrdiff_t>(dr + R) * side + (dc + R))) ++dc;
-      out.runs.push_back({static_cast<std::int16_t>(from), static_cast<std::int16_t>(dr), static_cast<std::int16_t>(dc - from)});
-    }
+  // The runs, rejoined from their blocks (a run's blocks are consecutive and contiguous).
+  for (const Block& b : out.wide) {
+    Run* last = out.runs.empty() ? nullptr : &out.runs.back();
+    if (last && last->dr == b.dr && last->dc + last->length == b.dc)
+      last->length = static_cast<std::int16_t>(last->length + b.lanes);
+    else
+      out.runs.push_back({b.dc, b.dr, static_cast<std::int16_t>(b.lanes)});
+  }
   const int highest = out.wide_h.empty() ? 0 : *std::max_element(out.wide_h.begin(), out.wide_h.end());
   for (std::size_t k = kCapHeights.size(); k-- > 0;)
     if (highest <= kCapHeights[k]) out.cap = static_cast<int>(k);
@@ -397,7 +400,7 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
   const float min_known = kMinKnown * n;
   const auto normFor = [n, min_known](float known) { return std::sqrt(n * std::max(known, min_known)); };
   // What the first pass's units give an occluded cell (see LevelMap::pack()).
-  const float occluded_credit = static_cast<float>(std::lround(m.occluded_credit * kScoreUnits)) / kScoreUnits;
+  const float occluded_credit = static_cast<float>(scoreUnits(m.occluded_credit)) / kScoreUnits;
   // The highest final score with `rem` cells left, x of them occupied (each earns at most 1) and
   // the rest occluded (each earns occluded_credit and is not known). On [0, x_j], where the
   // normaliser is floored, the score grows with x; beyond, it first falls then rises: the
@@ -418,31 +421,23 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
     const auto at = [&](float x) { return below(s + x + occluded_credit * (rem - x), kn + x, bar); };
     return at(0.0f) && at(std::clamp(min_known - kn, 0.0f, rem)) && at(rem);
   };
-  // A block's four cells of one of the level's arrays. Inside the grid (the placement's
-  // bounding box checked once by the caller) they are read without bounds checks; outside, a
-  // cell off the grid reads `off` (unknown).
+  // A block's cells of one of the level's arrays: four floats (Lanes) or eight int16s
+  // (WideLanes), as the array holds. Inside the grid (the placement's bounding box checked once
+  // by the caller) they are read without bounds checks; outside, a cell off the grid reads `off`
+  // (unknown).
   const std::ptrdiff_t origin = m.at(col, row);
-  const auto cellsOf = [&](const std::vector<float>& a, const Block& b, float off) -> Lanes {
+  const auto cellsOf = [&](const auto& a, const Block& b, auto off) {
+    using T = typename std::decay_t<decltype(a)>::value_type;
+    using V = std::conditional_t<std::is_same_v<T, float>, Lanes, WideLanes>;
     if constexpr (kInside) {
-      return loadLanes(a.data() + origin + static_cast<std::ptrdiff_t>(b.dr) * m.stride + b.dc);
+      const T* p = a.data() + origin + static_cast<std::ptrdiff_t>(b.dr) * m.stride + b.dc;
+      if constexpr (std::is_same_v<T, float>) return loadLanes(p);
+      else return loadWide(p);
     } else {
-      Lanes v;
-      for (int i = 0; i < kLanes; ++i) {
+      V v;
+      for (int i = 0; i < static_cast<int>(sizeof(V) / sizeof(T)); ++i) {
         const int x = col + b.dc + i, y = row + b.dr;
-        v[i] = m.contains(x, y) ? a[static_cast<std::size_t>(m.at(x, y))] : off;
-      }
-      return v;
-    }
-  };
-  // The same for kWideLanes cells of one of the first pass's arrays.
-  const auto wideOf = [&](const std::vector<std::int16_t>& a, const Block& b, std::int16_t off) -> WideLanes {
-    if constexpr (kInside) {
-      return loadWide(a.data() + origin + static_cast<std::ptrdiff_t>(b.dr) * m.stride + b.dc);
-    } else {
-      WideLanes v;
-      for (int i = 0; i < kWideLanes; ++i) {
-        const int x = col + b.dc + i, y = row + b.dr;
-        v[i] = m.contains(x, y) ? a[static_cast<std::size_t>(m.at(x, y))] : off;
+        v[i] = m.contains(x, y) ? a[static_cast<std::size_t>(m.at(x, y))] : static_cast<T>(off);
       }
       return v;
     }
@@ -464,8 +459,8 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
     std::size_t i = 0;
     for (; i + 2 <= blocks; i += 2)
       for (std::size_t k = 0; k < 2; ++k)
-        occupied[k] += kUsedWide[t.wide_ring[i + k].lanes] & wideOf(m.occupied_wide, t.wide_ring[i + k], 0);
-    if (i < blocks) occupied[0] += kUsedWide[t.wide_ring[i].lanes] & wideOf(m.occupied_wide, t.wide_ring[i], 0);
+        occupied[k] += kUsedWide[t.wide_ring[i + k].lanes] & cellsOf(m.occupied_wide, t.wide_ring[i + k], 0);
+    if (i < blocks) occupied[0] += kUsedWide[t.wide_ring[i].lanes] & cellsOf(m.occupied_wide, t.wide_ring[i], 0);
     return kRingPenalty * static_cast<float>(sumOfWide(occupied[0] + occupied[1]));
   };
   float sum = 0.0f, norm = 1.0f;
@@ -514,10 +509,10 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
         for (const std::size_t end = std::min(stop, i + kFlushBlocks); i < end; ++i) {
           const Block& b = blocks[i];
           const WideLanes used = kUsedWide[b.lanes];
-          const WideLanes d = wideOf(m.top_units, b, kNoHeightUnits) - loadWide(expected + kWideLanes * i);
+          const WideLanes d = cellsOf(m.top_units, b, kNoHeightUnits) - loadWide(expected + kWideLanes * i);
           const WideLanes credit = maxOf(credit_units - maxOf(d, -d), WideLanes{});
-          sum_lanes += used & (wideOf(m.evidence, b, 0) + credit);
-          known_lanes += used & wideOf(m.known, b, 0);
+          sum_lanes += used & (cellsOf(m.evidence, b, 0) + credit);
+          known_lanes += used & cellsOf(m.known, b, 0);
           done += b.lanes;
         }
         sum_units += sumOfWide(sum_lanes), known_cells += sumOfWide(known_lanes);

@@ -59,8 +59,8 @@ class BodyMatcher {
   [[nodiscard]] float scoreAt(const GridMap& grid, int t, float rotation, float col,
                               float row) const;
   /// The same score worked out cell by cell in floating point. The search sums the evidence in
-  /// whole units, its heights rounded to the millimetre, which moves a score by up to ~2e-3;
-  /// this is the exact computation that tests compare it with.
+  /// whole units, its heights rounded to the millimetre (at most 1/240 of a cell's credit per
+  /// cell; under 3e-4 of a score in the test that compares them): this is that exact computation.
   [[nodiscard]] float referenceScoreAt(const GridMap& grid, int t, float rotation, float col,
                                        float row) const;
   [[nodiscard]] const TemplateBank& bank() const;
