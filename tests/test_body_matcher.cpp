@@ -179,9 +179,10 @@ TEST(BodyMatcher, SearchReachesTheExhaustiveBest) {
 }
 
 TEST(BodyMatcher, SearchReachesTheExhaustiveBestBesideFurniture) {
-  // The same beside a bench 0.55 m high, higher than any template: the half-resolution search
-  // prunes placements over it by the most its cells could earn (LevelMap::cap_prefix), an exact
-  // bound, so the search must still reach the exhaustive best.
+  // The same beside a bench 0.55 m high, higher than any template, where the half-resolution
+  // search may drop placements by the most their cells could earn (LevelMap::cap_prefix): an
+  // exact bound, so the search must still reach the exhaustive best. (A cap that gives no
+  // height credit at all still passes here; the pose and heading tests above catch it.)
   const BodyMatcher matcher(makeDefaultTemplateBank(0.02f), MatchConfig{});
   const Eigen::Vector2f centre(2.0f, 2.0f);
   GridMap g = gridWithBody({1.75f, 1.0f}, standardPoses()[0], centre, 0.3f);
