@@ -125,57 +125,64 @@ RansacResult ransacPlane(std::span<const Point3f> points, const RansacOptions& o
 
 namespace {
 
-/// A seeded systematic subsample of the finite points, about `target` of them.
-std::vector<Point3f> subsampleFinite(std::span<const Point3f> points, int target,
-                                     std::uint64_t seed, int& valid_count) {
+/// A voxel's place in the box of occupied voxels, and the sample point in it.
+struct VoxelEntry {
+  std::uint64_t key;
+  std::uint32_t index;
+};
+
+/// The stage's working buffers, kept by each thread from frame to frame: freed and taken again
+/// every frame, glibc hands their megabyte back to the system and the next frame faults it in
+/// (about 200 page faults and 0.6 ms a VGA frame, a quarter of the stage).
+struct GroundScratch {
+  std::vector<Point3f> sample, pool, subset, inliers;
+  std::vector<std::array<std::uint32_t, 3>> voxel;
+  std::vector<VoxelEntry> entries, spare;
+};
+
+/// A seeded systematic subsample of the finite points, about `target` of them, into `sample`.
+void subsampleFinite(std::span<const Point3f> points, int target, std::uint64_t seed,
+                     int& valid_count, std::vector<Point3f>& sample) {
   const std::size_t n = points.size();
   const std::size_t step = std::max<std::size_t>(1, n / std::max(1, target));
   detail::Rng rng(seed ^ 0x5bd1e995u);
   const std::size_t phase = step > 1 ? rng.below(static_cast<std::uint32_t>(step)) : 0;
-  std::vector<Point3f> sample;
+  sample.clear();
   sample.reserve(n / step + 1);
   // Two passes: the count over every point without a branch (x * 0 is 0 exactly when x is
   // finite), then the sample's indices only.
   int valid = 0;
   std::size_t k = 0;
-  // Four points (twelve packed floats) at a time: x * 0 is 0 for a finite x, NaN otherwise.
-  using detail::Lanes;
-  using Index = int __attribute__((vector_size(16)));
+  // Four points at a time, without a branch.
   const float* xyz = n ? points.data()->data() : nullptr;
   static_assert(sizeof(Point3f) == 3 * sizeof(float));
-  Index valid_lanes{};
+  detail::LaneMask valid_lanes{};
   for (; k + detail::kLanes <= n; k += detail::kLanes) {
-    const Lanes a = detail::loadLanes(xyz + 3 * k) * 0.0f, b = detail::loadLanes(xyz + 3 * k + 4) * 0.0f,
-                c = detail::loadLanes(xyz + 3 * k + 8) * 0.0f;
-    // Lane j of x, y, z: point k + j's coordinates (a = x0 y0 z0 x1, b = y1 z1 x2 y2, c = z2 x3 y3 z3).
-    const Lanes x = __builtin_shuffle(__builtin_shuffle(a, b, Index{0, 3, 6, 0}), c, Index{0, 1, 2, 5});
-    const Lanes y = __builtin_shuffle(__builtin_shuffle(a, b, Index{1, 4, 7, 0}), c, Index{0, 1, 2, 6});
-    const Lanes z = __builtin_shuffle(__builtin_shuffle(a, b, Index{2, 5, 0, 0}), c, Index{0, 1, 4, 7});
-    valid_lanes -= (x + (y + z)) == Lanes{};  // a true comparison is -1
+    detail::Lanes x, y, z;
+    detail::loadPoints(xyz + 3 * k, x, y, z);
+    valid_lanes -= detail::finiteLanes(x, y, z);  // a true comparison is -1
   }
   valid = valid_lanes[0] + valid_lanes[1] + valid_lanes[2] + valid_lanes[3];
   for (; k < n; ++k) valid += isFinite(points[k]);
   valid_count = valid;
   for (std::size_t i = phase; i < n; i += step)
     if (isFinite(points[i])) sample.push_back(points[i]);
-  return sample;
 }
 
 /// Points whose surrounding voxel is a planar patch facing `up` within the tilt bound: the
 /// floor is among them, walls and the sides of objects are not. This raises the inlier share
 /// u of Eq. (2) from a few percent (office scenes) to tens of percent, so N stays small.
-std::vector<Point3f> upFacingPoints(const std::vector<Point3f>& sample, float voxel_size,
-                                    const Eigen::Vector3f& up, float min_cos) {
+/// Into `selected`; `scratch`'s voxel buffers are reused.
+void upFacingPoints(const std::vector<Point3f>& sample, float voxel_size, const Eigen::Vector3f& up,
+                    float min_cos, GroundScratch& scratch, std::vector<Point3f>& selected) {
   // The points by voxel, and within a voxel by index: a stable radix sort of each voxel's
   // place in the box of occupied voxels (the order of the 21-bit voxel coordinates, x, then y,
   // then z). std::sort of the packed keys took a third of the ground stage on a LiDAR scan
   // (3.7 against 2.5 ms), and left the order within a voxel to the library.
-  struct Entry {
-    std::uint64_t key;
-    std::uint32_t index;
-  };
+  using Entry = VoxelEntry;
   const std::size_t n = sample.size();
-  std::vector<std::array<std::uint32_t, 3>> voxel(n);
+  auto& voxel = scratch.voxel;
+  voxel.resize(n);
   std::array<std::uint32_t, 3> lo{0x1FFFFF, 0x1FFFFF, 0x1FFFFF}, hi{0, 0, 0};
   const float inv = 1.0f / voxel_size;
   for (std::size_t i = 0; i < n; ++i) {
@@ -185,7 +192,9 @@ std::vector<Point3f> upFacingPoints(const std::vector<Point3f>& sample, float vo
       voxel[i][a] = c, lo[a] = std::min(lo[a], c), hi[a] = std::max(hi[a], c);
     }
   }
-  std::vector<Entry> entries(n), spare(n);
+  auto& entries = scratch.entries;
+  auto& spare = scratch.spare;
+  entries.resize(n), spare.resize(n);
   std::uint64_t largest = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const auto& c = voxel[i];
@@ -206,7 +215,7 @@ std::vector<Point3f> upFacingPoints(const std::vector<Point3f>& sample, float vo
     entries.swap(spare);
   }
 
-  std::vector<Point3f> selected;
+  selected.clear();
   for (std::size_t begin = 0; begin < entries.size();) {
     std::size_t end = begin;
     while (end < entries.size() && entries[end].key == entries[begin].key) ++end;
@@ -236,7 +245,6 @@ std::vector<Point3f> upFacingPoints(const std::vector<Point3f>& sample, float vo
     }
     begin = end;
   }
-  return selected;
 }
 
 /// True when the points' second principal spread (standard deviation) is at least `min_sd`.
@@ -248,26 +256,27 @@ bool spreadsInTwoDirections(const std::vector<Point3f>& points, float min_sd) {
   return std::sqrt(std::max(0.0, solver.eigenvalues()(1))) >= min_sd;
 }
 
-std::vector<Point3f> seededSubset(const std::vector<Point3f>& points, int target,
-                                  std::uint64_t seed) {
-  if (static_cast<int>(points.size()) <= target) return points;
+/// A seeded uniform random subset of `target` of the points (all of them if fewer), into `subset`.
+void seededSubset(const std::vector<Point3f>& points, int target, std::uint64_t seed,
+                  std::vector<Point3f>& subset) {
+  subset.assign(points.begin(), points.end());
+  if (static_cast<int>(points.size()) <= target) return;
   detail::Rng rng(seed);
-  std::vector<Point3f> subset(points);
   // Partial Fisher-Yates: the first `target` entries become a uniform random subset.
   for (int i = 0; i < target; ++i) {
     const auto j = i + rng.below(static_cast<std::uint32_t>(subset.size() - i));
     std::swap(subset[i], subset[j]);
   }
   subset.resize(target);
-  return subset;
 }
 
 }  // namespace
 
 GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& config) {
   GroundResult result;
-  const std::vector<Point3f> sample =
-      subsampleFinite(cloud.points, config.refit_size, config.seed, result.valid_points);
+  thread_local GroundScratch scratch;
+  std::vector<Point3f>& sample = scratch.sample;
+  subsampleFinite(cloud.points, config.refit_size, config.seed, result.valid_points, sample);
   result.sampled_points = static_cast<int>(sample.size());
   if (result.valid_points == 0) {
     result.reason = "the cloud has no finite points";
@@ -280,7 +289,8 @@ GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& con
   const Eigen::Vector3f up = Eigen::Vector3f(config.up[0], config.up[1], config.up[2]).normalized();
   const float min_cos = std::cos(config.max_tilt_deg * static_cast<float>(M_PI) / 180.0f);
 
-  std::vector<Point3f> pool = upFacingPoints(sample, config.normal_voxel_size, up, min_cos);
+  std::vector<Point3f>& pool = scratch.pool;
+  upFacingPoints(sample, config.normal_voxel_size, up, min_cos, scratch, pool);
   // Sparse scans (a far LiDAR ring) may leave no patch dense enough; fall back to all points.
   if (pool.size() < 50) pool = sample;
 
@@ -306,14 +316,14 @@ GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& con
     options.up = up;
     options.max_tilt_deg = config.max_tilt_deg;
     options.seed = config.seed + 7919u * static_cast<std::uint64_t>(k + 1);
-    const auto hypothesis =
-        ransacPlane(seededSubset(pool, config.sample_size, options.seed), options);
+    seededSubset(pool, config.sample_size, options.seed, scratch.subset);
+    const auto hypothesis = ransacPlane(scratch.subset, options);
     result.iterations += hypothesis.iterations;
     if (!hypothesis.found) break;
 
     // Refit on the whole sample, so the plane uses every floor point and not only the pool.
     Plane plane = hypothesis.plane;
-    std::vector<Point3f> inliers;
+    std::vector<Point3f>& inliers = scratch.inliers;
     for (int pass = 0; pass < 2; ++pass) {
       inliers.clear();
       for (const auto& p : sample)

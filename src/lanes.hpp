@@ -1,10 +1,13 @@
 // Four floats as one SIMD register, through GCC's portable vector extension: SSE on x86-64
 // without -march flags, NEON on ARM. The matcher scores template cells and the projection
-// transforms points four at a time with it.
+// classifies and rasterizes points four at a time with it.
 #pragma once
 
 #include <cstdint>
 #include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace gppc::detail {
 
@@ -25,6 +28,32 @@ inline Lanes positivePart(Lanes v) {
   return v > zero ? v : zero;
 }
 inline Lanes absOf(Lanes v) { return v < Lanes{} ? -v : v; }
+inline Lanes minOf(Lanes a, Lanes b) { return b < a ? b : a; }  // std::min's choice, minps
+inline Lanes maxOf(Lanes a, Lanes b) { return a < b ? b : a; }  // std::max's choice, maxps
+/// Bit j set where lane j of a comparison's result is true.
+inline int laneBits(LaneMask m) {
+#if defined(__SSE2__)
+  return _mm_movemask_ps(reinterpret_cast<__m128>(m));  // one instruction, not four extracts
+#else
+  return (m[0] & 1) | (m[1] & 2) | (m[2] & 4) | (m[3] & 8);
+#endif
+}
+
+/// Four packed 3D points (twelve floats from `xyz`) as their x, y and z lanes.
+inline void loadPoints(const float* xyz, Lanes& x, Lanes& y, Lanes& z) {
+  const Lanes a = loadLanes(xyz), b = loadLanes(xyz + 4), c = loadLanes(xyz + 8);
+  // a = x0 y0 z0 x1, b = y1 z1 x2 y2, c = z2 x3 y3 z3. Every shuffle takes its first two lanes
+  // from one vector and its last two from the other, the form one shufps does (seven in all;
+  // other forms went through the general-purpose registers, a lane at a time).
+  x = __builtin_shuffle(a, __builtin_shuffle(b, c, LaneMask{2, 2, 5, 5}), LaneMask{0, 3, 4, 6});
+  y = __builtin_shuffle(__builtin_shuffle(a, b, LaneMask{1, 1, 4, 4}),
+                        __builtin_shuffle(b, c, LaneMask{3, 3, 6, 6}), LaneMask{0, 2, 4, 6});
+  z = __builtin_shuffle(__builtin_shuffle(a, b, LaneMask{2, 2, 5, 5}), c, LaneMask{0, 2, 4, 7});
+}
+/// True lanes where x, y and z are all finite (x * 0 is 0 for a finite x, NaN otherwise).
+inline LaneMask finiteLanes(Lanes x, Lanes y, Lanes z) {
+  return (x * 0.0f + (y * 0.0f + z * 0.0f)) == Lanes{};
+}
 
 /// Eight 16-bit integers as one SIMD register: the matcher's first pass sums whole units of
 /// its score eight cells at a time (twice the cells of Lanes in the same register, and half
