@@ -31,6 +31,7 @@ add_library(gppc
   src/ground_plane.cpp
   src/projection.cpp
   src/grid_map.cpp
+  src/rasterize_above_ground.cpp
   src/scan_surface.cpp
   src/body_model.cpp
   src/template_bank.cpp

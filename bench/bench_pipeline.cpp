@@ -21,6 +21,7 @@
 #include "gppc/detector.hpp"
 #include "gppc/scan_surface.hpp"
 #include "gppc/sim/generate.hpp"
+#include "rasterize_above_ground.hpp"
 
 using namespace gppc;
 
@@ -144,23 +145,29 @@ void BM_gppc_stage(benchmark::State& state, const std::string& name, int stage) 
   const DetectorConfig config = configFor(in);
   const Detector detector(config);
   const auto ground = estimateGroundPlane(in.view(), config.ground);
-  const auto projection = projectAboveGround(in.view(), ground.plane, config.ground,
-                                             config.projection, config.grid.max_range);
-  // The grid stage: the grid map, and the scan's surface filled into it where the config asks.
-  const auto gridOf = [&] {
-    GridMap g = buildGridMap(projection, config.grid);
+  // As Detector::detect has them: "project" is the projection and the grid map in one stage,
+  // "grid" the scan's surface filled into that grid where the config asks (else nothing).
+  const auto rasterize = [&] {
+    return detail::rasterizeAboveGround(in.view(), ground.plane, config.ground, config.projection,
+                                        config.grid).grid;
+  };
+  const auto fill = [&](GridMap g) {
     if (config.scan.fill_surface)
       g = fillScanSurface(std::move(g), in.view(), organizeScan(in.view()), ground.plane,
                           config.ground, config.projection, config.scan, config.grid.max_range);
     return g;
   };
-  const auto grid = gridOf();
+  const GridMap raster = rasterize();
+  const GridMap grid = fill(raster);
   for (auto _ : state) {
     if (stage == 0) benchmark::DoNotOptimize(estimateGroundPlane(in.view(), config.ground));
-    if (stage == 1)
-      benchmark::DoNotOptimize(projectAboveGround(in.view(), ground.plane, config.ground,
-                                                  config.projection, config.grid.max_range));
-    if (stage == 2) benchmark::DoNotOptimize(gridOf());
+    if (stage == 1) benchmark::DoNotOptimize(rasterize());
+    if (stage == 2) {
+      state.PauseTiming();  // the copy of the grid the fill takes is not the fill's
+      GridMap g = raster;
+      state.ResumeTiming();
+      benchmark::DoNotOptimize(fill(std::move(g)));
+    }
     if (stage == 3) benchmark::DoNotOptimize(detector.matcher().match(grid));
   }
 }

@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "gppc/scan_surface.hpp"
+#include "rasterize_above_ground.hpp"
 
 namespace gppc {
 
@@ -42,18 +43,18 @@ DetectionResult Detector::detect(const CloudView& cloud) const {
     return result;
   }
 
+  // Projection and grid map in one stage: rasterizeAboveGround builds buildGridMap's grid
+  // from projectAboveGround's points without storing them.
   t = Clock::now();
-  // This thread's buffers, reused from frame to frame (see projectAboveGround).
-  thread_local ProjectionResult projection_buffer;
-  ProjectionResult& projection = projection_buffer;
-  projectAboveGround(cloud, result.ground.plane, config_.ground, config_.projection,
-                     config_.grid.max_range, projection);
-  result.ground_inliers = projection.ground_inliers;
-  result.frame = projection.frame;
+  detail::RasterizedGround raster =
+      detail::rasterizeAboveGround(cloud, result.ground.plane, config_.ground, config_.projection,
+                                   config_.grid);
+  result.ground_inliers = raster.ground_inliers;
+  result.frame = raster.frame;
+  result.grid = std::move(raster.grid);
   result.timing_ms.project = msSince(t);
 
   t = Clock::now();
-  result.grid = buildGridMap(projection, config_.grid);
   if (config_.scan.fill_surface) {
     const ScanImage image = organizeScan(cloud);
     result.scan_rings = image.rings;

@@ -7,38 +7,31 @@
 
 #include <fmt/format.h>
 
+#include "grid_bounds.hpp"
+
 namespace gppc {
 
 int GridMap::occupiedCount() const {
   return static_cast<int>(std::count(occupied.begin(), occupied.end(), std::uint8_t{1}));
 }
 
-GridMap buildGridMap(const ProjectionResult& projection, const GridConfig& config) {
+namespace detail {
+
+GridMap gridSpanning(const GridBounds& b, const GridConfig& config, float sensor_height) {
   if (!(config.cell_size > 0.0f) || !std::isfinite(config.cell_size))
     throw InvalidArgument(fmt::format("grid.cell_size must be positive, got {}", config.cell_size));
   GridMap grid;
   grid.cell_size = config.cell_size;
-  grid.sensor_height = std::max(0.0f, projection.frame.plane.offset);
-
-  float lo_u = std::numeric_limits<float>::max(), lo_v = lo_u;
-  float hi_u = std::numeric_limits<float>::lowest(), hi_v = hi_u;
-  for (const auto& p : projection.above) {
-    lo_u = std::min(lo_u, p.u), hi_u = std::max(hi_u, p.u);
-    lo_v = std::min(lo_v, p.v), hi_v = std::max(hi_v, p.v);
-  }
-  for (const auto& q : projection.floor) {
-    lo_u = std::min(lo_u, q.x()), hi_u = std::max(hi_u, q.x());
-    lo_v = std::min(lo_v, q.y()), hi_v = std::max(hi_v, q.y());
-  }
-  if (lo_u > hi_u) return grid;  // nothing on or above the floor: an empty grid
+  grid.sensor_height = std::max(0.0f, sensor_height);
+  if (b.lo_u > b.hi_u) return grid;  // nothing on or above the floor: an empty grid
 
   const float cell = config.cell_size;
   // Snap the corner to a multiple of the cell so that the same point always falls in a cell
   // with the same bounds, whatever else is in the scene.
-  grid.origin_u = (std::floor(lo_u / cell) - 1.0f) * cell;
-  grid.origin_v = (std::floor(lo_v / cell) - 1.0f) * cell;
-  const double cols = std::floor((hi_u - grid.origin_u) / cell) + 2.0;
-  const double rows = std::floor((hi_v - grid.origin_v) / cell) + 2.0;
+  grid.origin_u = (std::floor(b.lo_u / cell) - 1.0f) * cell;
+  grid.origin_v = (std::floor(b.lo_v / cell) - 1.0f) * cell;
+  const double cols = std::floor((b.hi_u - grid.origin_u) / cell) + 2.0;
+  const double rows = std::floor((b.hi_v - grid.origin_v) / cell) + 2.0;
   if (cols * rows > double(1 << 26))
     throw InvalidArgument(fmt::format(
         "grid of {:.0f} x {:.0f} cells is too large (cell_size {} m, max_range {} m)", cols, rows,
@@ -49,8 +42,19 @@ GridMap buildGridMap(const ProjectionResult& projection, const GridConfig& confi
   grid.occupied.assign(cells, 0);
   grid.free.assign(cells, 0);
   grid.max_height.assign(cells, 0.0f);
+  return grid;
+}
 
-  const float inv = 1.0f / cell;
+}  // namespace detail
+
+GridMap buildGridMap(const ProjectionResult& projection, const GridConfig& config) {
+  detail::GridBounds b;
+  for (const auto& p : projection.above) b.add(p.u, p.v);
+  for (const auto& q : projection.floor) b.add(q.x(), q.y());
+  GridMap grid = detail::gridSpanning(b, config, projection.frame.plane.offset);
+  if (grid.occupied.empty()) return grid;
+
+  const float inv = 1.0f / grid.cell_size;
   const auto cellOf = [&](float u, float v) {
     const int col = static_cast<int>((u - grid.origin_u) * inv);
     const int row = static_cast<int>((v - grid.origin_v) * inv);

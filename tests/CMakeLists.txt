@@ -13,6 +13,7 @@ endfunction()
 gppc_test(test_ground_plane)
 gppc_test(test_projection)
 gppc_test(test_grid_map)
+target_include_directories(test_grid_map PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the detector's rasterization
 gppc_test(test_scan_surface)
 gppc_test(test_body_matcher)
 gppc_test(test_morphology)

@@ -1,10 +1,16 @@
 // Grid map of known point sets equals the expected cells (Eq. (9)).
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
 #include <set>
+#include <string>
 
+#include "gppc/detector.hpp"
 #include "gppc/grid_map.hpp"
+#include "gppc/sim/generate.hpp"
+#include "rasterize_above_ground.hpp"
 
 using namespace gppc;
 
@@ -67,4 +73,86 @@ TEST(BuildGridMap, RejectsNonPositiveCellSize) {
   ProjectionResult p;
   p.above = {{0, 0, 0.1f}};
   EXPECT_THROW((void)buildGridMap(p, config), InvalidArgument);
+}
+
+// The detector's one-stage rasterization against the two stages it replaces: the same grid,
+// cell for cell and bit for bit, and the same floor count.
+namespace {
+
+void expectSameAsTwoStages(const CloudView& cloud, const Plane& plane, const DetectorConfig& c) {
+  const ProjectionResult p =
+      projectAboveGround(cloud, plane, c.ground, c.projection, c.grid.max_range);
+  const GridMap staged = buildGridMap(p, c.grid);
+  const detail::RasterizedGround r =
+      detail::rasterizeAboveGround(cloud, plane, c.ground, c.projection, c.grid);
+  EXPECT_EQ(r.ground_inliers, p.ground_inliers);
+  EXPECT_EQ(r.frame.origin, p.frame.origin);
+  EXPECT_EQ(r.frame.axis_u, p.frame.axis_u);
+  const GridMap& g = r.grid;
+  ASSERT_EQ(g.cols, staged.cols);
+  ASSERT_EQ(g.rows, staged.rows);
+  EXPECT_EQ(g.origin_u, staged.origin_u);
+  EXPECT_EQ(g.origin_v, staged.origin_v);
+  EXPECT_EQ(g.sensor_height, staged.sensor_height);
+  EXPECT_EQ(g.occupied, staged.occupied);
+  EXPECT_EQ(g.free, staged.free);
+  EXPECT_EQ(g.max_height, staged.max_height);  // exact: the same points reach the same cells
+}
+
+}  // namespace
+
+TEST(RasterizeAboveGround, IsProjectionThenGridOnSimulatedFrames) {
+  for (const char* protocol : {"paper16", "random", "lidar"}) {
+    SCOPED_TRACE(protocol);
+    const sim::Sample s = sim::generateScene(protocol, 2, 31337);
+    DetectorConfig c;
+    if (std::string(protocol) == "lidar") c.ground.up = {0, 0, 1}, c.ground.noise_growth = 0;
+    const CloudView cloud{s.cloud.points, s.cloud.width, s.cloud.height};
+    const GroundResult ground = estimateGroundPlane(cloud, c.ground);
+    ASSERT_TRUE(ground.found);
+    const detail::RasterizedGround r =
+        detail::rasterizeAboveGround(cloud, ground.plane, c.ground, c.projection, c.grid);
+    EXPECT_GT(r.grid.occupiedCount(), 200);  // a body and more, not an empty scene
+    expectSameAsTwoStages(cloud, ground.plane, c);
+  }
+}
+
+TEST(RasterizeAboveGround, IsProjectionThenGridOnEveryKindOfPoint) {
+  // Points under the floor, in the band, between the band and min_height, kept, above
+  // max_height, beyond max_range, and with NaN or infinite coordinates, over a tilted plane
+  // with a band that grows with range; 1003 points, so the last three go through the padded
+  // block, and the point farthest along u is the very last.
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> xy(-4.0f, 4.0f), height(-0.2f, 0.9f);
+  std::uniform_int_distribution<int> kind(0, 19);
+  const Plane plane{Eigen::Vector3f(0.1f, 0.95f, -0.2f).normalized(), 1.1f};
+  const GroundFrame f = GroundFrame::fromPlane(plane);
+  std::vector<Point3f> points;
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::nanf("");
+  for (int i = 0; i < 1002; ++i) {
+    Point3f p = f.toSensor(Eigen::Vector2f(xy(rng), xy(rng)), height(rng));
+    switch (kind(rng)) {
+      case 0: p.x() = nan; break;
+      case 1: p.y() = inf; break;
+      case 2: p.z() = -inf; break;
+      case 3: p = f.toSensor(Eigen::Vector2f(xy(rng), xy(rng)), 0.0f); break;  // on the floor
+      default: break;
+    }
+    points.push_back(p);
+  }
+  points.push_back(f.toSensor(Eigen::Vector2f(4.5f, 0.3f), 0.2f));
+  DetectorConfig c;
+  c.ground.noise_growth = 0.01f;
+  c.grid.max_range = 5.0f;
+  const CloudView cloud{points, 0, 0};
+  expectSameAsTwoStages(cloud, plane, c);
+  const detail::RasterizedGround r =
+      detail::rasterizeAboveGround(cloud, plane, c.ground, c.projection, c.grid);
+  EXPECT_GT(r.grid.origin_u + r.grid.cols * r.grid.cell_size, 4.5f);  // the last point's cell
+  EXPECT_GT(r.ground_inliers, 30);
+  // Below the floor only: no cells, as buildGridMap gives for an empty projection.
+  const std::vector<Point3f> under = {f.toSensor(Eigen::Vector2f(1, 1), -0.5f)};
+  expectSameAsTwoStages(CloudView{under, 0, 0}, plane, c);
+  EXPECT_EQ(detail::rasterizeAboveGround(CloudView{under, 0, 0}, plane, c.ground, c.projection,
+                                         c.grid).grid.cols, 0);
 }

@@ -25,8 +25,13 @@ struct Casualty {
 };
 
 /// Wall-clock time of each stage [ms].
+/// Wall time of each stage of one frame [ms].
 struct StageTimes {
-  double ground = 0, project = 0, grid = 0, match = 0, total = 0;  ///< grid includes the scan fill
+  double ground = 0;
+  double project = 0;  ///< projection and grid map, one stage in the detector
+  double grid = 0;     ///< the scan's surface fill (scan.fill_surface; 0 without)
+  double match = 0;
+  double total = 0;
 };
 
 struct DetectionResult {

@@ -62,8 +62,9 @@ struct ProjectionResult {
                                                   float max_range);
 
 /// The same, into `out`, whose vectors keep their capacity: a loop that passes the same
-/// result every frame allocates nothing once the frames stop growing (Detector does so, one
-/// per thread). Fresh megabytes per VGA frame cost more in page faults than the pass itself.
+/// result every frame allocates nothing once the frames stop growing. Fresh megabytes per VGA
+/// frame cost more in page faults than the pass itself. (Detector does not store the points:
+/// it rasterizes the same points into the same grid in one stage.)
 void projectAboveGround(const CloudView& cloud, const Plane& plane, const GroundConfig& ground,
                         const ProjectionConfig& projection, float max_range, ProjectionResult& out);
 
