@@ -131,7 +131,8 @@ using detail::WideLanes;
 constexpr std::int16_t kNoHeightUnits = 30000;
 /// A height [m] in the first pass's units.
 std::int16_t heightUnits(float h) {
-  return static_cast<std::int16_t>(std::clamp(std::lround(h / kHeightUnit), 0L, 20000L));
+  // roundHalfAway is std::lround inline (a libm call per occupied cell of every level otherwise).
+  return static_cast<std::int16_t>(std::clamp(detail::roundHalfAway(h / kHeightUnit), 0L, 20000L));
 }
 
 /// The grid at one resolution, as cell states and heights, and laid out for the matcher's
@@ -1132,8 +1133,8 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
       for (float s = -seed.along; s <= seed.along; s += 2.0f * kCoarsePositionStride)
         for (float q = -seed.across; q <= seed.across; q += 2.0f * kCoarsePositionStride) {
           const Eigen::Vector2f p = seed.center + s * Eigen::Vector2f(ca, sa) + q * Eigen::Vector2f(-sa, ca);
-          const int col = static_cast<int>(std::lround(p.x() / 2.0f));
-          const int row = static_cast<int>(std::lround(p.y() / 2.0f));
+          const int col = static_cast<int>(detail::roundHalfAway(p.x() / 2.0f));
+          const int row = static_cast<int>(detail::roundHalfAway(p.y() / 2.0f));
           const float score =
               placementScore(coarse_map, rt, col, row, std::max(top.score, coarse_floor),
                              kCoarseScreen * std::max(top.score, coarse_floor));
