@@ -120,6 +120,7 @@ TEST(RasterizeAboveGround, IsProjectionThenGridOnSimulatedFrames) {
 TEST(RasterizeAboveGround, IsProjectionThenGridOnEveryKindOfPoint) {
   // Points under the floor, in the band, between the band and min_height, kept, above
   // max_height, beyond max_range, and with NaN or infinite coordinates, over a tilted plane
+  // (and one along an axis, below)
   // with a band that grows with range; 1003 points, so the last three go through the padded
   // block, and the point farthest along u is the very last.
   std::mt19937 rng(8);
@@ -133,7 +134,7 @@ TEST(RasterizeAboveGround, IsProjectionThenGridOnEveryKindOfPoint) {
     Point3f p = f.toSensor(Eigen::Vector2f(xy(rng), xy(rng)), height(rng));
     switch (kind(rng)) {
       case 0: p.x() = nan; break;
-      case 1: p.y() = inf; break;
+      case 1: p.y() = i % 2 ? inf : -inf; break;
       case 2: p.z() = -inf; break;
       case 3: p = f.toSensor(Eigen::Vector2f(xy(rng), xy(rng)), 0.0f); break;  // on the floor
       default: break;
@@ -150,6 +151,10 @@ TEST(RasterizeAboveGround, IsProjectionThenGridOnEveryKindOfPoint) {
       detail::rasterizeAboveGround(cloud, plane, c.ground, c.projection, c.grid);
   EXPECT_GT(r.grid.origin_u + r.grid.cols * r.grid.cell_size, 4.5f);  // the last point's cell
   EXPECT_GT(r.ground_inliers, 30);
+  // A plane whose normal is exactly an axis: the frame's other two axes have a zero in that
+  // coordinate, so a point at y = -inf has NaN plane coordinates and height -inf, and only the
+  // test for finite coordinates keeps it from the floor (with a band that grows with range).
+  expectSameAsTwoStages(cloud, Plane{Eigen::Vector3f::UnitY(), 1.1f}, c);
   // Below the floor only: no cells, as buildGridMap gives for an empty projection.
   const std::vector<Point3f> under = {f.toSensor(Eigen::Vector2f(1, 1), -0.5f)};
   expectSameAsTwoStages(CloudView{under, 0, 0}, plane, c);
