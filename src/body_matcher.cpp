@@ -68,7 +68,7 @@ static_assert(kCreditUnits == static_cast<int>(kHeightTolerance / kHeightUnit + 
               "a millimetre of height disagreement must cost one unit of credit");
 constexpr int kFlushBlocks = 128;  // 16-bit lanes hold this many blocks' sums (128 * 240 < 2^15)
 /// A weight in the first pass's units.
-std::int16_t scoreUnits(float x) { return static_cast<std::int16_t>(std::lround(x * kScoreUnits)); }
+std::int16_t scoreUnits(float x) { return static_cast<std::int16_t>(detail::roundHalfAway(x * kScoreUnits)); }
 // Heights that bound a template's [kHeightUnit]: a template whose highest cell is at most
 // kCapHeights[k] is bounded with the level's k-th cap (LevelMap::cap_prefix).
 constexpr std::array<int, 3> kCapHeights = {300, 400, 520};

@@ -11,6 +11,7 @@
 #include "lanes.hpp"
 #include "point_stats.hpp"
 #include "rng.hpp"
+#include "rounding.hpp"
 
 namespace gppc {
 
@@ -188,7 +189,7 @@ void upFacingPoints(const std::vector<Point3f>& sample, float voxel_size, const 
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3f v = sample[i] * inv;
     for (int a = 0; a < 3; ++a) {
-      const auto c = static_cast<std::uint32_t>((static_cast<std::int64_t>(std::floor(v[a])) + (1 << 20)) & 0x1FFFFF);
+      const auto c = static_cast<std::uint32_t>((detail::floorToLong(v[a]) + (1 << 20)) & 0x1FFFFF);
       voxel[i][a] = c, lo[a] = std::min(lo[a], c), hi[a] = std::max(hi[a], c);
     }
   }

@@ -14,4 +14,11 @@ inline long roundHalfAway(double x) {
   return i;
 }
 
+/// std::floor to an integer without the libm call (SSE2 has no floor instruction): truncate,
+/// then step down where that rounded up. Exact wherever the truncation is defined.
+inline long floorToLong(float x) {
+  const long i = static_cast<long>(x);
+  return i - (x < static_cast<float>(i) ? 1 : 0);
+}
+
 }  // namespace gppc::detail
