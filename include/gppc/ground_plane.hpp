@@ -71,7 +71,7 @@ struct GroundResult {
 /// lies under it). Hypotheses are drawn from points in
 /// locally up-facing surface patches and scored on a seeded subsample, so the cost does not
 /// depend on the cloud size and stays low when the floor is a small share of the points.
-/// Each calling thread keeps the stage's working buffers (about 1 MB for config.refit_size
+/// Each calling thread keeps the stage's working buffers (1-2 MB for config.refit_size
 /// points) from call to call: allocated afresh, they were faulted in again every frame.
 [[nodiscard]] GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& config);
 
