@@ -42,8 +42,9 @@ struct Classified {
 };
 
 /// projectAboveGround's tests on four points. Each quantity is the scalar code's, operation
-/// for operation (Eigen sums a 3-vector's dot product as a0 b0 + (a1 b1 + a2 b2)), so the
-/// lanes agree with it to the bit and the same points land in the same cells.
+/// for operation (Eigen 3.4 sums a 3-vector's dot product as a0 b0 + (a1 b1 + a2 b2)), so the
+/// lanes agree with it to the bit and the same points land in the same cells; the
+/// RasterizeAboveGround tests compare the grids exactly and would catch another order.
 [[gnu::always_inline]] inline Classified classify(Lanes x, Lanes y, Lanes z, const Coefficients& c) {
   Classified r;
   r.h = (c.nx * x + (c.ny * y + c.nz * z)) + c.d;                  // Plane::signedDistance

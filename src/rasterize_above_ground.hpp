@@ -17,8 +17,9 @@ struct RasterizedGround {
 /// grid.max_range), grid) builds, cell for cell and bit for bit, from two passes over the cloud
 /// four points at a time: the first finds the extent of the floor and obstacle points, the
 /// second marks their cells. Nothing is stored per point: on a VGA frame the staged way
-/// writes and reads back 1-2 MB of points and spends most of its time on a branch and a
-/// bounds check per point (2.9 against 1.1 ms on the paper16 frame; see the README's Speed).
+/// writes and reads back about 2 MB of points, with a branch and a capacity check per point
+/// (on the paper16 frame 33 against 20 M instructions, 2.8 against 1.8-2.0 ms at best; see
+/// the README's Speed).
 /// Throws InvalidArgument as buildGridMap does.
 [[nodiscard]] RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane,
                                                     const GroundConfig& ground,
