@@ -133,7 +133,7 @@ struct VoxelEntry {
 };
 
 /// The stage's working buffers, kept by each thread from frame to frame: freed and taken again
-/// every frame, glibc hands their megabyte back to the system and the next frame faults it in
+/// every frame, glibc hands their 1-2 MB back to the system and the next frame faults them in
 /// (about 200 page faults and 0.6 ms a VGA frame, a quarter of the stage).
 struct GroundScratch {
   std::vector<Point3f> sample, pool, subset, inliers;
