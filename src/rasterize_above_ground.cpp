@@ -127,9 +127,13 @@ RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane
     const Classified p = classify(x, y, z, c);
     const int floor_bits = laneBits(p.floor), above_bits = laneBits(p.above);
     if ((floor_bits | above_bits) == 0) return;
-    // buildGridMap's cell: truncation toward zero, then the clamp to the grid.
-    const LaneMask col = clamp(__builtin_convertvector((p.u - origin_u) * inv, LaneMask), last_col);
-    const LaneMask row = clamp(__builtin_convertvector((p.v - origin_v) * inv, LaneMask), last_row);
+    // buildGridMap's cell: truncation toward zero, then the clamp to the grid. The lanes kept
+    // are within the grid's extent; the others (NaN, far away) convert from the corner, so
+    // that no lane converts a value an int cannot hold.
+    const LaneMask kept = p.floor | p.above;
+    const Lanes u = kept ? p.u : origin_u, v = kept ? p.v : origin_v;
+    const LaneMask col = clamp(__builtin_convertvector((u - origin_u) * inv, LaneMask), last_col);
+    const LaneMask row = clamp(__builtin_convertvector((v - origin_v) * inv, LaneMask), last_row);
     const LaneMask cell = row * cols + col;  // under 2^26 cells (gridSpanning): no overflow
     for (int j = 0; j < kLanes; ++j) {
       const auto i = static_cast<std::size_t>(cell[j]);
