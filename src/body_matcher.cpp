@@ -524,25 +524,23 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
         const float f = n / static_cast<float>(done);
         if (below(f * so_far, f * known, screen_below)) return -1.0f;
       }
-      const bool ring_now = !ring_counted;
-      if (!ring_counted) ring = ringPenalty(), ring_counted = true;
+      const bool ring_now = !ring_counted;  // the first check: the screen is passed
+      if (ring_now) ring = ringPenalty(), ring_counted = true;
       if (boundBelow(so_far - ring, known, n - static_cast<float>(done), prune_below)) return -1.0f;
-      if (ring_now) {
-        if constexpr (kInside) {
-          // The cap bound, once the screen is passed: the most the whole body can earn, two
-          // reads a run, against the known cells it has (exact: see LevelMap::cap_prefix). It
-          // prunes where the grid is occupied but too high for the template (furniture).
-          if (t.cap >= 0 && !m.known_prefix.empty() && prune_below > 0.0f) {
-            const std::ptrdiff_t entry = m.prefixAt(col, row), entries = m.stride + 1;
-            const std::int32_t* caps = m.cap_prefix[static_cast<std::size_t>(t.cap)].data() + entry;
-            const std::int32_t* seen = m.known_prefix.data() + entry;
-            int cap = 0, seen_cells = 0;
-            for (const Run& r : t.runs) {
-              const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(r.dr) * entries + r.dc;
-              cap += caps[o + r.length] - caps[o], seen_cells += seen[o + r.length] - seen[o];
-            }
-            if (below(static_cast<float>(cap) / kScoreUnits - ring, static_cast<float>(seen_cells), prune_below)) return -1.0f;
+      if constexpr (kInside) {
+        // The cap bound, once the screen is passed: the most the whole body can earn, two
+        // reads a run, against the known cells it has (exact: see LevelMap::cap_prefix). It
+        // prunes where the grid is occupied but too high for the template (furniture).
+        if (ring_now && t.cap >= 0 && !m.known_prefix.empty() && prune_below > 0.0f) {
+          const std::ptrdiff_t entry = m.prefixAt(col, row), entries = m.stride + 1;
+          const std::int32_t* caps = m.cap_prefix[static_cast<std::size_t>(t.cap)].data() + entry;
+          const std::int32_t* seen = m.known_prefix.data() + entry;
+          int cap = 0, seen_cells = 0;
+          for (const Run& r : t.runs) {
+            const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(r.dr) * entries + r.dc;
+            cap += caps[o + r.length] - caps[o], seen_cells += seen[o + r.length] - seen[o];
           }
+          if (below(static_cast<float>(cap) / kScoreUnits - ring, static_cast<float>(seen_cells), prune_below)) return -1.0f;
         }
       }
     }
