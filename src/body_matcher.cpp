@@ -135,16 +135,23 @@ std::int16_t heightUnits(float h) {
   return static_cast<std::int16_t>(std::clamp(detail::roundHalfAway(h / kHeightUnit), 0L, 20000L));
 }
 
+/// Off-window cells kept on each side of a level, so that placements there need no bounds
+/// checks (see LevelMap::pack()).
+struct Pads {
+  int left = 0, top = 0, right = 0, bottom = 0;
+};
+
 /// The grid at one resolution, as cell states and heights, and laid out for the matcher's
 /// inner loop: one array per quantity, so that a run of template cells reads contiguous
 /// memory, and no branch on the cell's state.
 struct LevelMap {
   int x0 = 0, y0 = 0;      // the level's cells of the window [x0, x0 + cols) x [y0, y0 + rows)
-  int cols = 0, rows = 0;  // ... of the grid at this resolution (see matchWindow())
+  int cols = 0, rows = 0;  // ... of the grid at this resolution (see matchArea())
   std::vector<std::uint8_t> state;  // by window cell: (y - y0) * cols + x - x0
   std::vector<float> height;
-  /// Per cell, with a margin of `pad` off-grid cells on every side so that placements near the
-  /// edge need no bounds checks: cell (x, y) is at at(x, y).
+  /// Per cell, with `pad` off-window cells on each side (unknown: what the bounds-checked
+  /// reads of placementScoreAt() give a cell off the window, so the pads change no score, only
+  /// which placements need the checks): cell (x, y) is at at(x, y).
   std::vector<float> top;       // height where occupied, else kNoHeight
   std::vector<float> occupied;  // 1 where occupied, else 0
   // For the first pass, in its units (see kScoreUnits):
@@ -158,28 +165,30 @@ struct LevelMap {
   /// placementScoreAt()). Entry (x, y) is at prefixAt(x, y); rows have stride + 1 entries.
   std::array<std::vector<std::int32_t>, kCapHeights.size()> cap_prefix;
   std::vector<std::int32_t> known_prefix;
-  int pad = 0, stride = 0;
+  Pads pad;
+  int stride = 0;                // cols + pad.left + pad.right
   float occluded_credit = 0.0f;  // what a body cell in the shadow of an obstacle earns
-  void pack(int margin, bool caps = false);
+  void pack(const Pads& pads, bool caps = false);
   [[nodiscard]] std::ptrdiff_t prefixAt(int x, int y) const {
-    return static_cast<std::ptrdiff_t>(y - y0 + pad) * (stride + 1) + x - x0 + pad;
+    return static_cast<std::ptrdiff_t>(y - y0 + pad.top) * (stride + 1) + x - x0 + pad.left;
   }
   [[nodiscard]] std::ptrdiff_t at(int x, int y) const {
-    return static_cast<std::ptrdiff_t>(y - y0 + pad) * stride + x - x0 + pad;
+    return static_cast<std::ptrdiff_t>(y - y0 + pad.top) * stride + x - x0 + pad.left;
   }
   [[nodiscard]] bool contains(int x, int y) const {
     return x >= x0 && y >= y0 && x < x0 + cols && y < y0 + rows;
   }
 };
 
-void LevelMap::pack(int margin, bool caps) {
+void LevelMap::pack(const Pads& pads, bool caps) {
   // By state: kUnknown, kOccupied, kFree, kNearFree, kOccluded (see placementScore()).
   const std::int16_t evidence_of[] = {0, scoreUnits(kOccupiedBase), scoreUnits(-kFreePenalty),
                                       scoreUnits(-kNearFreePenalty), scoreUnits(occluded_credit)};
-  pad = margin;
-  stride = cols + 2 * pad;
+  pad = pads;
+  stride = cols + pad.left + pad.right;
+  const int padded_rows = rows + pad.top + pad.bottom;
   // kWideLanes extra cells at the end: the last run's block may read past the last row's margin.
-  const std::size_t size = static_cast<std::size_t>(stride) * (rows + 2 * pad) + kWideLanes;
+  const std::size_t size = static_cast<std::size_t>(stride) * padded_rows + kWideLanes;
   top.assign(size, kNoHeight);
   occupied.assign(size, 0.0f);
   top_units.assign(size, kNoHeightUnits);
@@ -207,7 +216,7 @@ void LevelMap::pack(int margin, bool caps) {
   // an upper bound of its sum for every template no higher than H. The others' are exact.
   // Off the grid every cell adds 0: the pad rows' sums are 0, the left pad's 0 and the right
   // pad's the row's total, so only the grid's cells are summed, all caps in one pass.
-  const std::size_t entries = static_cast<std::size_t>(rows + 2 * pad) * (stride + 1);
+  const std::size_t entries = static_cast<std::size_t>(padded_rows) * (stride + 1);
   known_prefix.assign(entries, 0);
   for (auto& p : cap_prefix) p.assign(entries, 0);
   constexpr std::size_t kCaps = kCapHeights.size();
@@ -219,7 +228,7 @@ void LevelMap::pack(int margin, bool caps) {
     std::array<std::int32_t*, kCaps> out{};
     for (std::size_t k = 0; k < kCaps; ++k) out[k] = cap_prefix[k].data() + entry;
     std::int32_t* seen_out = known_prefix.data() + entry;
-    for (int x = 0; x < cols + pad; ++x) {
+    for (int x = 0; x < cols + pad.right; ++x) {
       if (x < cols) {
         const std::size_t j = cell + static_cast<std::size_t>(x);
         const int e = evidence[j], h = top_units[j];
@@ -435,7 +444,7 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
       if constexpr (std::is_same_v<T, float>) return loadLanes(p);
       else return loadWide(p);
     } else {
-      V v;
+      V v{};
       for (int i = 0; i < static_cast<int>(sizeof(V) / sizeof(T)); ++i) {
         const int x = col + b.dc + i, y = row + b.dr;
         v[i] = m.contains(x, y) ? a[static_cast<std::size_t>(m.at(x, y))] : static_cast<T>(off);
@@ -587,8 +596,8 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
 
 float placementScore(const LevelMap& m, const Rotated& t, int col, int row, float prune_below,
                      float screen_below = -1.0f) {
-  const bool inside = col + t.lo_dc >= m.x0 - m.pad && row + t.lo_dr >= m.y0 - m.pad &&
-                      col + t.hi_dc < m.x0 + m.cols + m.pad && row + t.hi_dr < m.y0 + m.rows + m.pad;
+  const bool inside = col + t.lo_dc >= m.x0 - m.pad.left && row + t.lo_dr >= m.y0 - m.pad.top &&
+                      col + t.hi_dc < m.x0 + m.cols + m.pad.right && row + t.hi_dr < m.y0 + m.rows + m.pad.bottom;
   return inside ? placementScoreAt<true>(m, t, col, row, prune_below, screen_below)
                 : placementScoreAt<false>(m, t, col, row, prune_below, screen_below);
 }
@@ -690,8 +699,13 @@ Window shadowWindow(const Window& w, const GridMap& g, int halo) {
 /// on the grid within 2 kClose + 2 cells of it (closing, near-free marking) and, where shadows
 /// earn credit, on low obstacles between it and the sensor up to kMaxShadow away: those are
 /// worked out over shadowWindow(w), so that every state of w is what the whole grid would give
-/// it, save for a band along w's edges that no placement reaches (see matchWindow()).
-void fineLevel(const GridMap& g, float occluded_credit, int margin, const Window& w, LevelMap& m) {
+/// it, save for a band along w's edges that no placement reaches (see matchArea()).
+///
+/// The level's pads (LevelMap::pack()) hold the cells of `read`, the cells that placements may
+/// read (not clipped to the grid), that lie beyond w, and kWideLanes more, a block's unused
+/// lanes. Pads of the farthest reach on every side made the fine level of a VGA frame 134,000
+/// cells for a window of 28,000, and filling them cost more than most placements.
+void fineLevel(const GridMap& g, float occluded_credit, const Window& w, const Window& read, LevelMap& m) {
   const Window ws = occluded_credit > 0.0f ? shadowWindow(w, g, 2 * kClose + 4) : w;
   Scratch& s = scratch();
   cropInto(g.occupied, g, ws, s.crop);
@@ -736,14 +750,15 @@ void fineLevel(const GridMap& g, float occluded_credit, int margin, const Window
     m.x0 = w.x0, m.y0 = w.y0, m.cols = w.cols(), m.rows = w.rows();
   }
   markNearFree(m, std::max(1, static_cast<int>(std::lround(kNear / g.cell_size))));
-  m.pack(margin);
+  const auto beyond = [](int by) { return kWideLanes + std::max(0, by); };
+  m.pack({beyond(w.x0 - read.x0), beyond(w.y0 - read.y0), beyond(read.x1 - w.x1), beyond(read.y1 - w.y1)});
 }
 
 /// Half resolution: a cell is occupied when any of its four is, free when none is occupied
 /// and at least two are free.
 void coarseLevel(const LevelMap& f, LevelMap& m) {
-  const int margin = f.pad / 2 + 1;
-  // The fine window starts on an even cell (matchWindow()), so coarse cell X covers fine cells
+  const Pads pads{f.pad.left / 2 + 1, f.pad.top / 2 + 1, f.pad.right / 2 + 1, f.pad.bottom / 2 + 1};
+  // The fine window starts on an even cell (matchArea()), so coarse cell X covers fine cells
   // 2X and 2X + 1 as on the whole grid.
   m.x0 = f.x0 / 2, m.y0 = f.y0 / 2;
   m.cols = (f.cols + 1) / 2, m.rows = (f.rows + 1) / 2;
@@ -769,7 +784,7 @@ void coarseLevel(const LevelMap& f, LevelMap& m) {
     }
   markNearFree(m, 1);
   m.occluded_credit = f.occluded_credit;
-  m.pack(margin, /*caps=*/true);
+  m.pack(pads, /*caps=*/true);
 }
 
 struct Seed {
@@ -1183,22 +1198,31 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
 
 namespace {
 
-/// The cells that the search around the seeds can read: each seed's centre grown by `margin`
-/// (the farthest search offset, a template's reach and its ring: Impl::margin()), and by 16
-/// more cells, the band along the window's edges where states may differ from the whole grid's
-/// (fineLevel()), starting on even cells for the half-resolution level. The levels are built
-/// over it only: a LiDAR's grid has a million cells, most of them far from anything.
-Window matchWindow(const GridMap& g, const std::vector<Seed>& seeds, int margin) {
-  const int reach = margin + 16;
-  Window w{g.cols, g.rows, 0, 0};
+/// Where the search around the seeds reads, and the window the levels are built over.
+struct MatchArea {
+  Window read;    // each seed's centre grown by `margin` (the farthest search offset, a
+                  // template's reach and its ring: Impl::margin()), on the grid or not
+  Window window;  // read grown by 16 cells (the band along the window's edges where states may
+                  // differ from the whole grid's, fineLevel()) within the grid, starting on even
+                  // cells for the half-resolution level
+};
+
+/// The levels are built over the seeds' window only: a LiDAR's grid has a million cells, most
+/// of them far from anything.
+MatchArea matchArea(const GridMap& g, const std::vector<Seed>& seeds, int margin) {
+  MatchArea area;
+  Window& r = area.read;
+  r = {std::numeric_limits<int>::max(), std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
+       std::numeric_limits<int>::min()};
   for (const Seed& s : seeds) {
     const int x = static_cast<int>(std::floor(s.center.x())), y = static_cast<int>(std::floor(s.center.y()));
-    w.x0 = std::min(w.x0, x - reach), w.y0 = std::min(w.y0, y - reach);
-    w.x1 = std::max(w.x1, x + reach + 1), w.y1 = std::max(w.y1, y + reach + 1);
+    r.x0 = std::min(r.x0, x - margin), r.y0 = std::min(r.y0, y - margin);
+    r.x1 = std::max(r.x1, x + margin + 1), r.y1 = std::max(r.y1, y + margin + 1);
   }
-  w = w.grown(0, g);
+  Window& w = area.window;
+  w = Window{r.x0, r.y0, r.x1, r.y1}.grown(16, g);
   w.x0 -= w.x0 % 2, w.y0 -= w.y0 % 2;
-  return w;
+  return area;
 }
 
 }  // namespace
@@ -1216,7 +1240,8 @@ std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
   const std::vector<Seed> seeds = impl_->seeds(grid);
   if (seeds.empty()) return {};
   const int margin = impl_->margin(grid.cell_size);
-  fineLevel(grid, impl_->config.occluded_credit, margin, matchWindow(grid, seeds, margin), fine_map);
+  const MatchArea area = matchArea(grid, seeds, margin);
+  fineLevel(grid, impl_->config.occluded_credit, area.window, area.read, fine_map);
   coarseLevel(fine_map, coarse_map);
 
   std::vector<std::vector<BodyMatch>> per_seed(seeds.size());
@@ -1262,7 +1287,9 @@ float BodyMatcher::referenceScoreAt(const GridMap& grid, int t, float rotation, 
 float BodyMatcher::Impl::scoreAt(const GridMap& grid, int t, float rotation, float col, float row,
                                  bool reference) const {
   LevelMap fine_map;
-  fineLevel(grid, config.occluded_credit, margin(grid.cell_size), Window{0, 0, grid.cols, grid.rows}, fine_map);
+  const int reach = margin(grid.cell_size);
+  fineLevel(grid, config.occluded_credit, Window{0, 0, grid.cols, grid.rows},
+            Window{-reach, -reach, grid.cols + reach, grid.rows + reach}, fine_map);
   const Rotated& rt = fine.at(static_cast<std::size_t>(t)).at(
       static_cast<std::size_t>(wrap(static_cast<int>(std::lround(rotation / (2.0f * kPi) * angles)))));
   const int c = static_cast<int>(std::lround(col)), r = static_cast<int>(std::lround(row));
