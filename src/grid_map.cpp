@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -17,27 +18,42 @@ int GridMap::occupiedCount() const {
 
 namespace detail {
 
-GridMap gridSpanning(const GridBounds& b, const GridConfig& config, float sensor_height) {
+float inverseCellSize(const GridConfig& config) {
   if (!(config.cell_size > 0.0f) || !std::isfinite(config.cell_size))
     throw InvalidArgument(fmt::format("grid.cell_size must be positive, got {}", config.cell_size));
+  return 1.0f / config.cell_size;
+}
+
+GridMap gridLayout(const CellBounds& b, const GridConfig& config, float sensor_height) {
+  (void)inverseCellSize(config);
   GridMap grid;
   grid.cell_size = config.cell_size;
   grid.sensor_height = std::max(0.0f, sensor_height);
-  if (b.lo_u > b.hi_u) return grid;  // nothing on or above the floor: an empty grid
+  if (b.empty()) return grid;  // nothing on or above the floor: an empty grid
 
-  const float cell = config.cell_size;
-  // Snap the corner to a multiple of the cell so that the same point always falls in a cell
-  // with the same bounds, whatever else is in the scene.
-  grid.origin_u = (std::floor(b.lo_u / cell) - 1.0f) * cell;
-  grid.origin_v = (std::floor(b.lo_v / cell) - 1.0f) * cell;
-  const double cols = std::floor((b.hi_u - grid.origin_u) / cell) + 2.0;
-  const double rows = std::floor((b.hi_v - grid.origin_v) / cell) + 2.0;
-  if (cols * rows > double(1 << 26))
+  constexpr float kFarthest = static_cast<float>(1 << 30);
+  if (!(std::max(std::abs(b.lo_c), std::abs(b.hi_c)) < kFarthest &&
+        std::max(std::abs(b.lo_r), std::abs(b.hi_r)) < kFarthest))
     throw InvalidArgument(fmt::format(
-        "grid of {:.0f} x {:.0f} cells is too large (cell_size {} m, max_range {} m)", cols, rows,
-        cell, config.max_range));
+        "points lie {:.3g} m from the sensor's foot: too far for a grid",
+        std::max({std::abs(b.lo_c), std::abs(b.hi_c), std::abs(b.lo_r), std::abs(b.hi_r)}) *
+            config.cell_size));
+  const double cols = static_cast<double>(b.hi_c) - b.lo_c + 3.0;
+  const double rows = static_cast<double>(b.hi_r) - b.lo_r + 3.0;
+  if (cols * rows > double(1 << 26))
+    throw InvalidArgument(
+        fmt::format("grid of {:.0f} x {:.0f} cells is too large (cell_size {} m, max_range {} m)",
+                    cols, rows, config.cell_size, config.max_range));
   grid.cols = static_cast<int>(cols);
   grid.rows = static_cast<int>(rows);
+  // The corner of lattice cell k is k * cell (one rounding, as latticeCell's product).
+  grid.origin_u = static_cast<float>(b.firstCol()) * config.cell_size;
+  grid.origin_v = static_cast<float>(b.firstRow()) * config.cell_size;
+  return grid;
+}
+
+GridMap gridSpanning(const CellBounds& b, const GridConfig& config, float sensor_height) {
+  GridMap grid = gridLayout(b, config, sensor_height);
   const std::size_t cells = static_cast<std::size_t>(grid.cols) * grid.rows;
   grid.occupied.assign(cells, 0);
   grid.free.assign(cells, 0);
@@ -48,27 +64,41 @@ GridMap gridSpanning(const GridBounds& b, const GridConfig& config, float sensor
 }  // namespace detail
 
 GridMap buildGridMap(const ProjectionResult& projection, const GridConfig& config) {
-  detail::GridBounds b;
-  for (const auto& p : projection.above) b.add(p.u, p.v);
-  for (const auto& q : projection.floor) b.add(q.x(), q.y());
+  const float inv = detail::inverseCellSize(config);
+  // A point's lattice cell (see detail::latticeCell); points with a coordinate that is not
+  // finite have none and are left out.
+  const auto cellOf = [inv](float u, float v) {
+    return std::pair{detail::latticeCell(u, inv), detail::latticeCell(v, inv)};
+  };
+  const auto finite = [](const std::pair<float, float>& c) {
+    return std::isfinite(c.first) && std::isfinite(c.second);
+  };
+  detail::CellBounds b;
+  for (const auto& p : projection.above)
+    if (const auto c = cellOf(p.u, p.v); finite(c)) b.add(c.first, c.second);
+  for (const auto& q : projection.floor)
+    if (const auto c = cellOf(q.x(), q.y()); finite(c)) b.add(c.first, c.second);
   GridMap grid = detail::gridSpanning(b, config, projection.frame.plane.offset);
   if (grid.occupied.empty()) return grid;
 
-  const float inv = 1.0f / grid.cell_size;
-  const auto cellOf = [&](float u, float v) {
-    const int col = static_cast<int>((u - grid.origin_u) * inv);
-    const int row = static_cast<int>((v - grid.origin_v) * inv);
-    return grid.index(std::clamp(col, 0, grid.cols - 1), std::clamp(row, 0, grid.rows - 1));
+  // Within the bounds just checked: every cell converts, and lies inside the padding.
+  const int col0 = b.firstCol(), row0 = b.firstRow();
+  const auto indexOf = [&](const std::pair<float, float>& c) {
+    return grid.index(static_cast<int>(c.first) - col0, static_cast<int>(c.second) - row0);
   };
   for (const auto& p : projection.above) {
-    const std::size_t i = cellOf(p.u, p.v);
+    const auto c = cellOf(p.u, p.v);
+    if (!finite(c)) continue;
+    const std::size_t i = indexOf(c);
     grid.occupied[i] = 1;
     grid.max_height[i] = std::max(grid.max_height[i], p.h);
   }
   // Free: floor seen and no obstacle (the obstacles are in by now). Not a pass over every cell
   // after the points: a LiDAR's grid has over a million cells and a few thousand floor points.
   for (const auto& q : projection.floor) {
-    const std::size_t i = cellOf(q.x(), q.y());
+    const auto c = cellOf(q.x(), q.y());
+    if (!finite(c)) continue;
+    const std::size_t i = indexOf(c);
     grid.free[i] = !grid.occupied[i];
   }
   return grid;

@@ -79,75 +79,82 @@ void forEachFour(const CloudView& cloud, Visit&& visit) {
   visit(x, y, z);
 }
 
-}  // namespace
+/// floor(x) of each lane, as a float, for |x| < 2^31 (latticeCell()'s std::floor, exactly:
+/// truncated toward zero, less one where that is above x).
+inline Lanes floorOf(Lanes x) {
+  const Lanes t = __builtin_convertvector(__builtin_convertvector(x, LaneMask), Lanes);
+  return t - (t > x ? broadcast(1.0f) : Lanes{});
+}
 
-RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane,
-                                      const GroundConfig& ground,
-                                      const ProjectionConfig& projection, const GridConfig& grid) {
-  RasterizedGround result;
-  result.frame = GroundFrame::fromPlane(plane);
-  const Coefficients c(result.frame, ground, projection, grid.max_range);
+/// Where pass() marks cells: arrays of `width` cells a row whose cell (0, 0) is the lattice
+/// cell (col0, row0).
+struct Target {
+  std::uint8_t* occupied;
+  std::uint8_t* seen;
+  float* max_height;
+  int col0, row0, width;
+};
 
-  // Pass 1: the extent of the kept points (buildGridMap's bounds) and the floor count.
+/// One pass over the cloud: the floor count, with kBounds the lattice cells of the floor and
+/// obstacle points, and with kMark their marks in the target: a floor point marks its cell seen, an obstacle its
+/// cell occupied and its height. The kept lanes' cells are inside the target (the caller sizes
+/// it); the others (NaN, far away) take cell (0, 0) unmarked, so that no lane converts a value
+/// an int cannot hold.
+template <bool kBounds, bool kMark>
+std::pair<CellBounds, int> pass(const CloudView& cloud, const Coefficients& c, float inv_cell,
+                                const Target& to) {
+  const Lanes inv = broadcast(inv_cell);
   const Lanes none_lo = broadcast(std::numeric_limits<float>::max());
   const Lanes none_hi = broadcast(std::numeric_limits<float>::lowest());
-  Lanes lo_u = none_lo, lo_v = none_lo, hi_u = none_hi, hi_v = none_hi;
+  // The bounds of u / cell before the floor (the least floor is the floor of the least).
+  Lanes lo_c = none_lo, lo_r = none_lo, hi_c = none_hi, hi_r = none_hi;
   LaneMask floor_count{};
+  const LaneMask col0 = LaneMask{} + to.col0, row0 = LaneMask{} + to.row0;
   forEachFour(cloud, [&](Lanes x, Lanes y, Lanes z) {
     const Classified p = classify(x, y, z, c);
     const LaneMask kept = p.floor | p.above;
-    lo_u = minOf(lo_u, kept ? p.u : none_lo), hi_u = maxOf(hi_u, kept ? p.u : none_hi);
-    lo_v = minOf(lo_v, kept ? p.v : none_lo), hi_v = maxOf(hi_v, kept ? p.v : none_hi);
     floor_count -= p.floor;  // a true lane is -1
-  });
-  result.ground_inliers = floor_count[0] + floor_count[1] + floor_count[2] + floor_count[3];
-  GridBounds b;
-  for (int j = 0; j < kLanes; ++j) {
-    b.lo_u = std::min(b.lo_u, lo_u[j]), b.hi_u = std::max(b.hi_u, hi_u[j]);
-    b.lo_v = std::min(b.lo_v, lo_v[j]), b.hi_v = std::max(b.hi_v, hi_v[j]);
-  }
-  result.grid = gridSpanning(b, grid, plane.offset);
-  GridMap& g = result.grid;
-  if (g.occupied.empty()) return result;
-
-  // Pass 2: the cells. A floor point marks its cell seen; once every point is in, a seen cell
-  // without an obstacle is free, as buildGridMap has it.
-  const Lanes inv = broadcast(1.0f / g.cell_size);
-  const Lanes origin_u = broadcast(g.origin_u), origin_v = broadcast(g.origin_v);
-  const LaneMask last_col = LaneMask{} + (g.cols - 1), last_row = LaneMask{} + (g.rows - 1);
-  const auto clamp = [](LaneMask i, LaneMask hi) {
-    i = i < LaneMask{} ? LaneMask{} : i;
-    return i > hi ? hi : i;
-  };
-  std::uint8_t* const occupied = g.occupied.data();
-  std::uint8_t* const seen = g.free.data();
-  float* const max_height = g.max_height.data();
-  const int cols = g.cols;
-  forEachFour(cloud, [&](Lanes x, Lanes y, Lanes z) {
-    const Classified p = classify(x, y, z, c);
-    const int floor_bits = laneBits(p.floor), above_bits = laneBits(p.above);
-    if ((floor_bits | above_bits) == 0) return;
-    // buildGridMap's cell: truncation toward zero, then the clamp to the grid. The lanes kept
-    // are within the grid's extent; the others (NaN, far away) convert from the corner, so
-    // that no lane converts a value an int cannot hold.
-    const LaneMask kept = p.floor | p.above;
-    const Lanes u = kept ? p.u : origin_u, v = kept ? p.v : origin_v;
-    const LaneMask col = clamp(__builtin_convertvector((u - origin_u) * inv, LaneMask), last_col);
-    const LaneMask row = clamp(__builtin_convertvector((v - origin_v) * inv, LaneMask), last_row);
-    const LaneMask cell = row * cols + col;  // under 2^26 cells (gridSpanning): no overflow
-    for (int j = 0; j < kLanes; ++j) {
-      const auto i = static_cast<std::size_t>(cell[j]);
-      if (floor_bits >> j & 1) {
-        seen[i] = 1;
-      } else if (above_bits >> j & 1) {
-        occupied[i] = 1;
-        max_height[i] = std::max(max_height[i], p.h[j]);
+    if constexpr (kMark) {
+      if (laneBits(kept) == 0) return;
+    }
+    const Lanes col = (kept ? p.u : Lanes{}) * inv, row = (kept ? p.v : Lanes{}) * inv;
+    if constexpr (kBounds) {
+      lo_c = minOf(lo_c, kept ? col : none_lo), hi_c = maxOf(hi_c, kept ? col : none_hi);
+      lo_r = minOf(lo_r, kept ? row : none_lo), hi_r = maxOf(hi_r, kept ? row : none_hi);
+    }
+    if constexpr (kMark) {
+      const LaneMask at_col = kept ? __builtin_convertvector(floorOf(col), LaneMask) - col0 : LaneMask{};
+      const LaneMask at_row = kept ? __builtin_convertvector(floorOf(row), LaneMask) - row0 : LaneMask{};
+      const LaneMask cell = at_row * to.width + at_col;  // under 2^26 cells: no overflow
+      const int floor_bits = laneBits(p.floor), above_bits = laneBits(p.above);
+      for (int j = 0; j < kLanes; ++j) {
+        const auto i = static_cast<std::size_t>(cell[j]);
+        if (floor_bits >> j & 1) {
+          to.seen[i] = 1;
+        } else if (above_bits >> j & 1) {
+          to.occupied[i] = 1;
+          to.max_height[i] = std::max(to.max_height[i], p.h[j]);
+        }
       }
     }
   });
-  // Sixteen cells at a time (a LiDAR's grid has over a million): seen and not occupied.
+  CellBounds b;
+  int inliers = 0;
+  for (int j = 0; j < kLanes; ++j) {
+    b.lo_c = std::min(b.lo_c, lo_c[j]), b.hi_c = std::max(b.hi_c, hi_c[j]);
+    b.lo_r = std::min(b.lo_r, lo_r[j]), b.hi_r = std::max(b.hi_r, hi_r[j]);
+    inliers += floor_count[j];
+  }
+  if (!b.empty()) {
+    b.lo_c = std::floor(b.lo_c), b.hi_c = std::floor(b.hi_c);
+    b.lo_r = std::floor(b.lo_r), b.hi_r = std::floor(b.hi_r);
+  }
+  return {b, inliers};
+}
+
+/// free = seen and not occupied, sixteen cells at a time (a LiDAR's grid has over a million).
+void freeWhereSeen(std::uint8_t* seen, const std::uint8_t* occupied, std::size_t cells) {
   using Bytes = std::uint8_t __attribute__((vector_size(16)));
-  const std::size_t cells = g.free.size();
   std::size_t i = 0;
   for (; i + sizeof(Bytes) <= cells; i += sizeof(Bytes)) {
     Bytes s, o;
@@ -157,6 +164,124 @@ RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane
     std::memcpy(seen + i, &s, sizeof s);
   }
   for (; i < cells; ++i) seen[i] &= occupied[i] ^ 1u;
+}
+
+/// Every lattice cell within max_range of the foot, all empty between calls, kept by each
+/// thread: one pass marks the cells of a frame in it without knowing the grid's extent, which
+/// is then copied out and cleared. At most kCanvasCells cells (with the default 10 m range and
+/// 2 cm cells, a million: 6 MB a thread).
+///
+/// What the copy and the clear cost follows the grid's cells, what the first pass saves the
+/// cloud's points: a paper16 frame, a grid of 28,000 cells for 307,200 points, 2.17 -> 1.53 ms
+/// for the stage; a 128-beam scan, 1.27 million cells for 62,500 returns, 1.16 -> 1.70 ms
+/// (least of 160 frames each). So the canvas is used when the grid of the thread's previous
+/// frame had no more cells than the cloud has points. Either way the grid is the same.
+struct Canvas {
+  int reach = -1;  // lattice cells -reach..reach on each axis
+  int width = 0;
+  std::size_t last_cells = 0;  // of the grid of the thread's previous frame
+  std::vector<std::uint8_t> occupied, seen;
+  std::vector<float> max_height;
+};
+constexpr double kCanvasCells = 4.0e6;
+
+/// This thread's canvas for the range and cell, or nullptr when it would be too large.
+Canvas* canvasFor(float max_range, float inv_cell) {
+  // |u| <= max_range for a kept point, so |latticeCell(u)| <= ceil(max_range / cell) but for
+  // roundings; two cells more for them and for the grid's padding cell.
+  const double reach = std::ceil(static_cast<double>(max_range) * inv_cell) + 2.0;
+  if (!(std::pow(2.0 * reach + 1.0, 2.0) <= kCanvasCells)) return nullptr;
+  thread_local Canvas canvas;
+  if (canvas.reach != static_cast<int>(reach)) {
+    canvas.reach = static_cast<int>(reach);
+    canvas.width = 2 * canvas.reach + 1;
+    const std::size_t cells = static_cast<std::size_t>(canvas.width) * canvas.width;
+    canvas.occupied.assign(cells, 0);
+    canvas.seen.assign(cells, 0);
+    canvas.max_height.assign(cells, 0.0f);
+  }
+  return &canvas;
+}
+
+/// Pass 1 finds the extent, pass 2 marks the grid itself.
+GridMap inTwoPasses(const CloudView& cloud, const Coefficients& c, float inv_cell,
+                    const GridConfig& config, float sensor_height, int& ground_inliers) {
+  const auto [bounds, inliers] = pass<true, false>(cloud, c, inv_cell, Target{});
+  ground_inliers = inliers;
+  GridMap g = gridSpanning(bounds, config, sensor_height);
+  if (g.occupied.empty()) return g;
+  pass<false, true>(cloud, c, inv_cell,
+                    Target{g.occupied.data(), g.free.data(), g.max_height.data(),
+                           bounds.firstCol(), bounds.firstRow(), g.cols});
+  freeWhereSeen(g.free.data(), g.occupied.data(), g.free.size());
+  return g;
+}
+
+/// One pass into the canvas, then the grid's cells copied out of it and cleared.
+GridMap throughCanvas(const CloudView& cloud, const Coefficients& c, float inv_cell,
+                      const GridConfig& config, float sensor_height, Canvas& canvas,
+                      int& ground_inliers) {
+  const int reach = canvas.reach, width = canvas.width;
+  const auto [bounds, inliers] =
+      pass<true, true>(cloud, c, inv_cell,
+                 Target{canvas.occupied.data(), canvas.seen.data(), canvas.max_height.data(),
+                        -reach, -reach, width});
+  ground_inliers = inliers;
+  if (bounds.empty()) return gridSpanning(bounds, config, sensor_height);
+  // The marked cells, within the canvas (its reach has room for the padding).
+  const int col0 = bounds.firstCol(), row0 = bounds.firstRow();
+  const int cols = static_cast<int>(bounds.hi_c) - col0 + 2, rows = static_cast<int>(bounds.hi_r) - row0 + 2;
+  const auto rowStart = [&](int r) {
+    return static_cast<std::size_t>(r + reach) * width + static_cast<std::size_t>(col0 + reach);
+  };
+  // Cleared on the way out, whatever happens: the next frame needs the canvas empty.
+  struct ClearOnExit {
+    Canvas& of;
+    std::size_t first, length;
+    int count;
+    ~ClearOnExit() {
+      for (int r = 0; r < count; ++r) {
+        const std::size_t at = first + static_cast<std::size_t>(r) * static_cast<std::size_t>(of.width);
+        std::memset(of.occupied.data() + at, 0, length);
+        std::memset(of.seen.data() + at, 0, length);
+        std::memset(of.max_height.data() + at, 0, length * sizeof(float));
+      }
+    }
+  } clear{canvas, rowStart(row0), static_cast<std::size_t>(cols), rows};
+  // gridSpanning's grid, its cells from the canvas instead of zeros.
+  GridMap g = gridLayout(bounds, config, sensor_height);
+  const std::size_t cells = static_cast<std::size_t>(cols) * rows;
+  g.occupied.reserve(cells), g.free.reserve(cells), g.max_height.reserve(cells);
+  for (int r = 0; r < rows; ++r) {
+    const auto at = static_cast<std::ptrdiff_t>(rowStart(row0 + r));
+    g.occupied.insert(g.occupied.end(), canvas.occupied.begin() + at, canvas.occupied.begin() + at + cols);
+    g.free.insert(g.free.end(), canvas.seen.begin() + at, canvas.seen.begin() + at + cols);
+    g.max_height.insert(g.max_height.end(), canvas.max_height.begin() + at,
+                        canvas.max_height.begin() + at + cols);
+  }
+  freeWhereSeen(g.free.data(), g.occupied.data(), cells);
+  return g;
+}
+
+}  // namespace
+
+RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane,
+                                      const GroundConfig& ground,
+                                      const ProjectionConfig& projection, const GridConfig& grid,
+                                      RasterWay way) {
+  RasterizedGround result;
+  result.frame = GroundFrame::fromPlane(plane);
+  const Coefficients c(result.frame, ground, projection, grid.max_range);
+  const float inv_cell = inverseCellSize(grid);
+  Canvas* canvas = canvasFor(grid.max_range, inv_cell);
+  const bool one_pass =
+      canvas && (way == RasterWay::kCanvas ||
+                 (way == RasterWay::kAuto && canvas->last_cells <= cloud.points.size()));
+  result.grid =
+      one_pass
+          ? throughCanvas(cloud, c, inv_cell, grid, plane.offset, *canvas, result.ground_inliers)
+          : inTwoPasses(cloud, c, inv_cell, grid, plane.offset, result.ground_inliers);
+  if (canvas) canvas->last_cells = static_cast<std::size_t>(result.grid.cols) * result.grid.rows;
   return result;
 }
 

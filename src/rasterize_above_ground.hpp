@@ -13,17 +13,27 @@ struct RasterizedGround {
   int ground_inliers = 0;  ///< points within the ground band, as ProjectionResult counts them
 };
 
+/// How rasterizeAboveGround() goes about it; every way gives the same grid.
+enum class RasterWay {
+  kAuto,       ///< by the size of the thread's previous grid (see rasterize_above_ground.cpp)
+  kCanvas,     ///< one pass into the thread's canvas of every cell in range, then a copy
+  kTwoPasses,  ///< the extent first, then the cells
+};
+
 /// The grid buildGridMap(projectAboveGround(cloud, plane, ground, projection,
-/// grid.max_range), grid) builds, cell for cell and bit for bit, from two passes over the cloud
-/// four points at a time: the first finds the extent of the floor and obstacle points, the
-/// second marks their cells. Nothing is stored per point: on a VGA frame the staged way
-/// writes and reads back about 2 MB of points, with a branch and a capacity check per point
-/// (on the paper16 frame 33 against 20 M instructions, 2.8 against 1.8-2.0 ms at best; see
-/// the README's Speed).
+/// grid.max_range), grid) builds, cell for cell and bit for bit, from the cloud four points
+/// at a time without storing the points: on a VGA frame the staged way writes and reads back
+/// about 2 MB of points, with a branch and a capacity check per point. Either one pass into a
+/// canvas of every lattice cell within max_range, kept by the thread (when it has at most four
+/// million cells), whose cells are then copied out, or two passes, the first for the extent
+/// (see the README's Speed: on the paper16 frame 33 M instructions for the two stages, 20 for
+/// two passes, 15 for one).
+/// grid.max_range as validate() bounds it (the lanes' cells are converted to int).
 /// Throws InvalidArgument as buildGridMap does.
 [[nodiscard]] RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane,
                                                     const GroundConfig& ground,
                                                     const ProjectionConfig& projection,
-                                                    const GridConfig& grid);
+                                                    const GridConfig& grid,
+                                                    RasterWay way = RasterWay::kAuto);
 
 }  // namespace gppc::detail

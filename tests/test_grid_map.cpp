@@ -1,6 +1,7 @@
 // Grid map of known point sets equals the expected cells (Eq. (9)).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -75,28 +76,77 @@ TEST(BuildGridMap, RejectsNonPositiveCellSize) {
   EXPECT_THROW((void)buildGridMap(p, config), InvalidArgument);
 }
 
+TEST(BuildGridMap, CellsLieOnOneLatticeWhateverElseIsInTheScene) {
+  // A point's cell, as a lattice cell (col + origin_u / cell), is floor(u / cell) with or
+  // without other points that widen the grid; the corner is a whole number of cells.
+  GridConfig config;
+  ProjectionResult near, wide;
+  near.above = {{0.5099f, -0.2301f, 0.2f}};
+  wide.above = {{0.5099f, -0.2301f, 0.2f}, {-3.333f, 2.777f, 0.1f}};
+  wide.floor = {Eigen::Vector2f(7.01f, -5.55f)};
+  for (const ProjectionResult* p : {&near, &wide}) {
+    const GridMap g = buildGridMap(*p, config);
+    const float corner_c = g.origin_u / g.cell_size, corner_r = g.origin_v / g.cell_size;
+    EXPECT_NEAR(corner_c, std::round(corner_c), 1e-3f);
+    EXPECT_NEAR(corner_r, std::round(corner_r), 1e-3f);
+    int found = 0;
+    for (int r = 0; r < g.rows; ++r)
+      for (int c = 0; c < g.cols; ++c)
+        if (g.occupied[g.index(c, r)] && g.max_height[g.index(c, r)] == 0.2f) {
+          EXPECT_EQ(c + static_cast<int>(std::lround(corner_c)), 25);   // floor(0.5099 / 0.02)
+          EXPECT_EQ(r + static_cast<int>(std::lround(corner_r)), -12);  // floor(-0.2301 / 0.02)
+          ++found;
+        }
+    EXPECT_EQ(found, 1);
+  }
+}
+
+TEST(BuildGridMap, LeavesOutPointsWithoutFiniteCoordinates) {
+  ProjectionResult p;
+  const float nan = std::nanf(""), inf = std::numeric_limits<float>::infinity();
+  p.above = {{0.1f, 0.1f, 0.2f}, {nan, 0.1f, 0.3f}, {0.1f, inf, 0.3f}};
+  p.floor = {Eigen::Vector2f(-inf, 0.0f)};
+  const GridMap g = buildGridMap(p, GridConfig{});
+  EXPECT_EQ(g.cols, 3);  // the one finite point's cell and the padding
+  EXPECT_EQ(g.rows, 3);
+  EXPECT_EQ(g.occupiedCount(), 1);
+  EXPECT_EQ(std::count(g.free.begin(), g.free.end(), std::uint8_t{1}), 0);
+}
+
+TEST(BuildGridMap, RejectsPointsTooFarForAGrid) {
+  // Far but close together: a small grid, but cells an int cannot number.
+  ProjectionResult p;
+  p.above = {{1e9f, 1e9f, 0.2f}, {1e9f, 1e9f, 0.3f}};
+  EXPECT_THROW((void)buildGridMap(p, GridConfig{}), InvalidArgument);
+}
+
 // The detector's one-stage rasterization against the two stages it replaces: the same grid,
-// cell for cell and bit for bit, and the same floor count.
+// cell for cell and bit for bit, and the same floor count, each way (the canvas twice: it must
+// be left empty for the next frame).
 namespace {
 
 void expectSameAsTwoStages(const CloudView& cloud, const Plane& plane, const DetectorConfig& c) {
   const ProjectionResult p =
       projectAboveGround(cloud, plane, c.ground, c.projection, c.grid.max_range);
   const GridMap staged = buildGridMap(p, c.grid);
-  const detail::RasterizedGround r =
-      detail::rasterizeAboveGround(cloud, plane, c.ground, c.projection, c.grid);
-  EXPECT_EQ(r.ground_inliers, p.ground_inliers);
-  EXPECT_EQ(r.frame.origin, p.frame.origin);
-  EXPECT_EQ(r.frame.axis_u, p.frame.axis_u);
-  const GridMap& g = r.grid;
-  ASSERT_EQ(g.cols, staged.cols);
-  ASSERT_EQ(g.rows, staged.rows);
-  EXPECT_EQ(g.origin_u, staged.origin_u);
-  EXPECT_EQ(g.origin_v, staged.origin_v);
-  EXPECT_EQ(g.sensor_height, staged.sensor_height);
-  EXPECT_EQ(g.occupied, staged.occupied);
-  EXPECT_EQ(g.free, staged.free);
-  EXPECT_EQ(g.max_height, staged.max_height);  // exact: the same points reach the same cells
+  using detail::RasterWay;
+  for (const RasterWay way : {RasterWay::kCanvas, RasterWay::kTwoPasses, RasterWay::kCanvas}) {
+    SCOPED_TRACE(way == RasterWay::kCanvas ? "canvas" : "two passes");
+    const detail::RasterizedGround r =
+        detail::rasterizeAboveGround(cloud, plane, c.ground, c.projection, c.grid, way);
+    EXPECT_EQ(r.ground_inliers, p.ground_inliers);
+    EXPECT_EQ(r.frame.origin, p.frame.origin);
+    EXPECT_EQ(r.frame.axis_u, p.frame.axis_u);
+    const GridMap& g = r.grid;
+    ASSERT_EQ(g.cols, staged.cols);
+    ASSERT_EQ(g.rows, staged.rows);
+    EXPECT_EQ(g.origin_u, staged.origin_u);
+    EXPECT_EQ(g.origin_v, staged.origin_v);
+    EXPECT_EQ(g.sensor_height, staged.sensor_height);
+    EXPECT_EQ(g.occupied, staged.occupied);
+    EXPECT_EQ(g.free, staged.free);
+    EXPECT_EQ(g.max_height, staged.max_height);  // exact: the same points reach the same cells
+  }
 }
 
 }  // namespace

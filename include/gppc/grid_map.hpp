@@ -12,7 +12,9 @@ namespace gppc {
 
 /// A raster on the ground plane, in the GroundFrame's (u, v) axes. Cell (col, row) covers
 /// u in [origin_u + col*cell, origin_u + (col+1)*cell) and likewise v with row: column index
-/// grows with u, row index with v. Channels are stored row by row.
+/// grows with u, row index with v. Channels are stored row by row. The cells lie on one
+/// lattice anchored at the sensor's foot: a point at u is in the column floor(u * (1 / cell))
+/// less the corner's, origin_u / cell (a whole number), whatever else is in the scene.
 struct GridMap {
   int cols = 0;
   int rows = 0;
