@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 
 #include "grid_bounds.hpp"
 #include "lanes.hpp"
@@ -175,32 +176,38 @@ void freeWhereSeen(std::uint8_t* seen, const std::uint8_t* occupied, std::size_t
 /// cloud's points: a paper16 frame, a grid of 28,000 cells for 307,200 points, 2.17 -> 1.53 ms
 /// for the stage; a 128-beam scan, 1.27 million cells for 62,500 returns, 1.16 -> 1.70 ms
 /// (least of 160 frames each). So the canvas is used when the grid of the thread's previous
-/// frame had no more cells than the cloud has points. Either way the grid is the same.
+/// frame had no more cells than the cloud has points, and on a thread's first frame when the
+/// cloud is organized (a camera's, whose view spans a small grid). Either way the grid is the
+/// same.
 struct Canvas {
   int reach = -1;  // lattice cells -reach..reach on each axis
   int width = 0;
-  std::size_t last_cells = 0;  // of the grid of the thread's previous frame
   std::vector<std::uint8_t> occupied, seen;
   std::vector<float> max_height;
 };
 constexpr double kCanvasCells = 4.0e6;
 
-/// This thread's canvas for the range and cell, or nullptr when it would be too large.
-Canvas* canvasFor(float max_range, float inv_cell) {
+/// The lattice cells a canvas for the range and cell reaches on each side of the foot, or 0
+/// when it would have more than kCanvasCells.
+int canvasReach(float max_range, float inv_cell) {
   // |u| <= max_range for a kept point, so |latticeCell(u)| <= ceil(max_range / cell) but for
   // roundings; two cells more for them and for the grid's padding cell.
   const double reach = std::ceil(static_cast<double>(max_range) * inv_cell) + 2.0;
-  if (!(std::pow(2.0 * reach + 1.0, 2.0) <= kCanvasCells)) return nullptr;
+  return std::pow(2.0 * reach + 1.0, 2.0) <= kCanvasCells ? static_cast<int>(reach) : 0;
+}
+
+/// This thread's canvas, `reach` cells each way (of canvasReach()), all empty.
+Canvas& canvasOf(int reach) {
   thread_local Canvas canvas;
-  if (canvas.reach != static_cast<int>(reach)) {
-    canvas.reach = static_cast<int>(reach);
+  if (canvas.reach != reach) {
+    canvas.reach = reach;
     canvas.width = 2 * canvas.reach + 1;
     const std::size_t cells = static_cast<std::size_t>(canvas.width) * canvas.width;
     canvas.occupied.assign(cells, 0);
     canvas.seen.assign(cells, 0);
     canvas.max_height.assign(cells, 0.0f);
   }
-  return &canvas;
+  return canvas;
 }
 
 /// Pass 1 finds the extent, pass 2 marks the grid itself.
@@ -273,15 +280,15 @@ RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane
   result.frame = GroundFrame::fromPlane(plane);
   const Coefficients c(result.frame, ground, projection, grid.max_range);
   const float inv_cell = inverseCellSize(grid);
-  Canvas* canvas = canvasFor(grid.max_range, inv_cell);
-  const bool one_pass =
-      canvas && (way == RasterWay::kCanvas ||
-                 (way == RasterWay::kAuto && canvas->last_cells <= cloud.points.size()));
-  result.grid =
-      one_pass
-          ? throughCanvas(cloud, c, inv_cell, grid, plane.offset, *canvas, result.ground_inliers)
-          : inTwoPasses(cloud, c, inv_cell, grid, plane.offset, result.ground_inliers);
-  if (canvas) canvas->last_cells = static_cast<std::size_t>(result.grid.cols) * result.grid.rows;
+  // The way, by the thread's previous grid (see Canvas).
+  thread_local std::optional<std::size_t> last_cells;
+  const int reach = canvasReach(grid.max_range, inv_cell);
+  const bool auto_one_pass = last_cells ? *last_cells <= cloud.points.size() : cloud.organized();
+  if (reach > 0 && (way == RasterWay::kCanvas || (way == RasterWay::kAuto && auto_one_pass)))
+    result.grid = throughCanvas(cloud, c, inv_cell, grid, plane.offset, canvasOf(reach), result.ground_inliers);
+  else
+    result.grid = inTwoPasses(cloud, c, inv_cell, grid, plane.offset, result.ground_inliers);
+  last_cells = static_cast<std::size_t>(result.grid.cols) * result.grid.rows;
   return result;
 }
 
