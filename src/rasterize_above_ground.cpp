@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <memory>
+#include <new>
 #include <optional>
 
 #include "grid_bounds.hpp"
@@ -182,8 +185,13 @@ void freeWhereSeen(std::uint8_t* seen, const std::uint8_t* occupied, std::size_t
 struct Canvas {
   int reach = -1;  // lattice cells -reach..reach on each axis
   int width = 0;
-  std::vector<std::uint8_t> occupied, seen;
-  std::vector<float> max_height;
+  // Zeroed by calloc: the system's zero pages, touched only where a frame marks cells (a
+  // vector's zeros write every page: 5 ms on the first frame of a VGA camera's thread).
+  struct Free {
+    void operator()(void* p) const { std::free(p); }
+  };
+  std::unique_ptr<std::uint8_t[], Free> occupied, seen;
+  std::unique_ptr<float[], Free> max_height;
 };
 constexpr double kCanvasCells = 4.0e6;
 
@@ -203,9 +211,14 @@ Canvas& canvasOf(int reach) {
     canvas.reach = reach;
     canvas.width = 2 * canvas.reach + 1;
     const std::size_t cells = static_cast<std::size_t>(canvas.width) * canvas.width;
-    canvas.occupied.assign(cells, 0);
-    canvas.seen.assign(cells, 0);
-    canvas.max_height.assign(cells, 0.0f);
+    const auto zeros = [cells](std::size_t size) {
+      void* p = std::calloc(cells, size);
+      if (!p) throw std::bad_alloc();
+      return p;
+    };
+    canvas.occupied.reset(static_cast<std::uint8_t*>(zeros(1)));
+    canvas.seen.reset(static_cast<std::uint8_t*>(zeros(1)));
+    canvas.max_height.reset(static_cast<float*>(zeros(sizeof(float))));  // all bits 0 is 0.0f
   }
   return canvas;
 }
@@ -231,7 +244,7 @@ GridMap throughCanvas(const CloudView& cloud, const Coefficients& c, float inv_c
   const int reach = canvas.reach, width = canvas.width;
   const auto [bounds, inliers] =
       pass<true, true>(cloud, c, inv_cell,
-                 Target{canvas.occupied.data(), canvas.seen.data(), canvas.max_height.data(),
+                 Target{canvas.occupied.get(), canvas.seen.get(), canvas.max_height.get(),
                         -reach, -reach, width});
   ground_inliers = inliers;
   if (bounds.empty()) return gridSpanning(bounds, config, sensor_height);
@@ -249,9 +262,9 @@ GridMap throughCanvas(const CloudView& cloud, const Coefficients& c, float inv_c
     ~ClearOnExit() {
       for (int r = 0; r < count; ++r) {
         const std::size_t at = first + static_cast<std::size_t>(r) * static_cast<std::size_t>(of.width);
-        std::memset(of.occupied.data() + at, 0, length);
-        std::memset(of.seen.data() + at, 0, length);
-        std::memset(of.max_height.data() + at, 0, length * sizeof(float));
+        std::memset(of.occupied.get() + at, 0, length);
+        std::memset(of.seen.get() + at, 0, length);
+        std::memset(of.max_height.get() + at, 0, length * sizeof(float));
       }
     }
   } clear{canvas, rowStart(row0), static_cast<std::size_t>(cols), rows};
@@ -261,10 +274,9 @@ GridMap throughCanvas(const CloudView& cloud, const Coefficients& c, float inv_c
   g.occupied.reserve(cells), g.free.reserve(cells), g.max_height.reserve(cells);
   for (int r = 0; r < rows; ++r) {
     const auto at = static_cast<std::ptrdiff_t>(rowStart(row0 + r));
-    g.occupied.insert(g.occupied.end(), canvas.occupied.begin() + at, canvas.occupied.begin() + at + cols);
-    g.free.insert(g.free.end(), canvas.seen.begin() + at, canvas.seen.begin() + at + cols);
-    g.max_height.insert(g.max_height.end(), canvas.max_height.begin() + at,
-                        canvas.max_height.begin() + at + cols);
+    g.occupied.insert(g.occupied.end(), canvas.occupied.get() + at, canvas.occupied.get() + at + cols);
+    g.free.insert(g.free.end(), canvas.seen.get() + at, canvas.seen.get() + at + cols);
+    g.max_height.insert(g.max_height.end(), canvas.max_height.get() + at, canvas.max_height.get() + at + cols);
   }
   freeWhereSeen(g.free.data(), g.occupied.data(), cells);
   return g;
