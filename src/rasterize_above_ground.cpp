@@ -100,10 +100,10 @@ struct Target {
 };
 
 /// One pass over the cloud: the floor count, with kBounds the lattice cells of the floor and
-/// obstacle points, and with kMark their marks in the target: a floor point marks its cell seen, an obstacle its
-/// cell occupied and its height. The kept lanes' cells are inside the target (the caller sizes
-/// it); the others (NaN, far away) take cell (0, 0) unmarked, so that no lane converts a value
-/// an int cannot hold.
+/// obstacle points, and with kMark their marks in the target: a floor point marks its cell
+/// seen, an obstacle its cell occupied and its height. The kept lanes' cells are inside the
+/// target (the caller sizes it); the others (NaN, far away) take cell (0, 0) unmarked, so that
+/// no lane converts a value an int cannot hold.
 template <bool kBounds, bool kMark>
 std::pair<CellBounds, int> pass(const CloudView& cloud, const Coefficients& c, float inv_cell,
                                 const Target& to) {
@@ -244,8 +244,8 @@ GridMap throughCanvas(const CloudView& cloud, const Coefficients& c, float inv_c
   const int reach = canvas.reach, width = canvas.width;
   const auto [bounds, inliers] =
       pass<true, true>(cloud, c, inv_cell,
-                 Target{canvas.occupied.get(), canvas.seen.get(), canvas.max_height.get(),
-                        -reach, -reach, width});
+                       Target{canvas.occupied.get(), canvas.seen.get(), canvas.max_height.get(),
+                              -reach, -reach, width});
   ground_inliers = inliers;
   if (bounds.empty()) return gridSpanning(bounds, config, sensor_height);
   // The marked cells, within the canvas (its reach has room for the padding).

@@ -48,8 +48,10 @@ struct GridMap {
 };
 
 /// Rasterizes the projection: the grid spans the occupied and free points (padded by one
-/// cell), cells take the occupancy of Eq. (9), the free flag and the maximum height.
-/// Throws InvalidArgument for a cell size that is not positive or a grid over 2^26 cells.
+/// cell), cells take the occupancy of Eq. (9), the free flag and the maximum height. Points
+/// with a coordinate that is not finite are left out.
+/// Throws InvalidArgument for a cell size that is not positive, a grid over 2^26 cells, or
+/// points more than 2^30 cells from the sensor's foot.
 [[nodiscard]] GridMap buildGridMap(const ProjectionResult& projection, const GridConfig& config);
 
 }  // namespace gppc
