@@ -1220,7 +1220,7 @@ MatchArea matchArea(const GridMap& g, const std::vector<Seed>& seeds, int margin
     r.x1 = std::max(r.x1, x + margin + 1), r.y1 = std::max(r.y1, y + margin + 1);
   }
   Window& w = area.window;
-  w = Window{r.x0, r.y0, r.x1, r.y1}.grown(16, g);
+  w = r.grown(16, g);
   w.x0 -= w.x0 % 2, w.y0 -= w.y0 % 2;
   return area;
 }

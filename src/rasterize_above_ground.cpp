@@ -248,13 +248,12 @@ GridMap throughCanvas(const CloudView& cloud, const Coefficients& c, float inv_c
                               -reach, -reach, width});
   ground_inliers = inliers;
   if (bounds.empty()) return gridSpanning(bounds, config, sensor_height);
-  // The marked cells, within the canvas (its reach has room for the padding).
-  const int col0 = bounds.firstCol(), row0 = bounds.firstRow();
-  const int cols = static_cast<int>(bounds.hi_c) - col0 + 2, rows = static_cast<int>(bounds.hi_r) - row0 + 2;
-  const auto rowStart = [&](int r) {
-    return static_cast<std::size_t>(r + reach) * width + static_cast<std::size_t>(col0 + reach);
+  // Canvas index of lattice cell (col, row).
+  const auto canvasAt = [&](int col, int row) {
+    return static_cast<std::size_t>(row + reach) * width + static_cast<std::size_t>(col + reach);
   };
-  // Cleared on the way out, whatever happens: the next frame needs the canvas empty.
+  // The marked cells cleared on the way out, whatever happens: the next frame needs the canvas
+  // empty.
   struct ClearOnExit {
     Canvas& of;
     std::size_t first, length;
@@ -267,13 +266,16 @@ GridMap throughCanvas(const CloudView& cloud, const Coefficients& c, float inv_c
         std::memset(of.max_height.get() + at, 0, length * sizeof(float));
       }
     }
-  } clear{canvas, rowStart(row0), static_cast<std::size_t>(cols), rows};
-  // gridSpanning's grid, its cells from the canvas instead of zeros.
+  } clear{canvas, canvasAt(static_cast<int>(bounds.lo_c), static_cast<int>(bounds.lo_r)),
+          static_cast<std::size_t>(bounds.hi_c - bounds.lo_c) + 1, static_cast<int>(bounds.hi_r - bounds.lo_r) + 1};
+  // gridSpanning's grid, its cells (the marked ones and the padding around them) from the
+  // canvas instead of zeros.
   GridMap g = gridLayout(bounds, config, sensor_height);
+  const int col0 = bounds.firstCol(), row0 = bounds.firstRow(), cols = g.cols, rows = g.rows;
   const std::size_t cells = static_cast<std::size_t>(cols) * rows;
   g.occupied.reserve(cells), g.free.reserve(cells), g.max_height.reserve(cells);
   for (int r = 0; r < rows; ++r) {
-    const auto at = static_cast<std::ptrdiff_t>(rowStart(row0 + r));
+    const auto at = static_cast<std::ptrdiff_t>(canvasAt(col0, row0 + r));
     g.occupied.insert(g.occupied.end(), canvas.occupied.get() + at, canvas.occupied.get() + at + cols);
     g.free.insert(g.free.end(), canvas.seen.get() + at, canvas.seen.get() + at + cols);
     g.max_height.insert(g.max_height.end(), canvas.max_height.get() + at, canvas.max_height.get() + at + cols);

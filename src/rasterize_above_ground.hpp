@@ -15,7 +15,7 @@ struct RasterizedGround {
 
 /// How rasterizeAboveGround() goes about it; every way gives the same grid.
 enum class RasterWay {
-  kAuto,       ///< by the size of the thread's previous grid (see rasterize_above_ground.cpp)
+  kAuto,       ///< by the thread's previous grid, or the cloud's layout (see Canvas in the .cpp)
   kCanvas,     ///< one pass into the thread's canvas of every cell in range, then a copy
   kTwoPasses,  ///< the extent first, then the cells
 };
