@@ -167,6 +167,42 @@ TEST(RasterizeAboveGround, IsProjectionThenGridOnSimulatedFrames) {
   }
 }
 
+TEST(RasterizeAboveGround, TheCanvasIsLeftEmptyForTheNextFrame) {
+  // A frame through the canvas, then a sparse one over the same floor, widened by four floor
+  // points beyond the first frame's grid: every cell the first marked and the second does not
+  // must read empty again (a clear one row or column short leaves some of them marked).
+  const sim::Sample s = sim::generateScene("paper16", 2, 31337);
+  DetectorConfig c;
+  const CloudView full{s.cloud.points, s.cloud.width, s.cloud.height};
+  const GroundResult ground = estimateGroundPlane(full, c.ground);
+  ASSERT_TRUE(ground.found);
+  using detail::RasterWay;
+  const GridMap first =
+      detail::rasterizeAboveGround(full, ground.plane, c.ground, c.projection, c.grid, RasterWay::kCanvas).grid;
+  std::vector<Point3f> sparse;
+  for (std::size_t i = 0; i < s.cloud.points.size(); i += 97) sparse.push_back(s.cloud.points[i]);
+  const GroundFrame f = GroundFrame::fromPlane(ground.plane);
+  const float u0 = first.origin_u - 0.3f, v0 = first.origin_v - 0.3f;
+  const float u1 = first.origin_u + first.cols * first.cell_size + 0.3f;
+  const float v1 = first.origin_v + first.rows * first.cell_size + 0.3f;
+  for (const auto& uv : {Eigen::Vector2f(u0, v0), Eigen::Vector2f(u1, v0), Eigen::Vector2f(u0, v1),
+                         Eigen::Vector2f(u1, v1)})
+    sparse.push_back(f.toSensor(uv, 0.0f));
+  const CloudView few{sparse, 0, 0};
+  const GridMap staged = buildGridMap(
+      projectAboveGround(few, ground.plane, c.ground, c.projection, c.grid.max_range), c.grid);
+  ASSERT_GT(staged.cols, first.cols);  // the second grid holds the first's every cell
+  ASSERT_GT(staged.rows, first.rows);
+  EXPECT_LT(4 * staged.occupiedCount(), first.occupiedCount());  // most cells unmarked now
+  const GridMap g =
+      detail::rasterizeAboveGround(few, ground.plane, c.ground, c.projection, c.grid, RasterWay::kCanvas).grid;
+  ASSERT_EQ(g.cols, staged.cols);
+  ASSERT_EQ(g.rows, staged.rows);
+  EXPECT_EQ(g.occupied, staged.occupied);
+  EXPECT_EQ(g.free, staged.free);
+  EXPECT_EQ(g.max_height, staged.max_height);
+}
+
 TEST(RasterizeAboveGround, IsProjectionThenGridOnEveryKindOfPoint) {
   // Points under the floor, in the band, between the band and min_height, kept, above
   // max_height, beyond max_range, and with NaN or infinite coordinates, over a tilted plane
