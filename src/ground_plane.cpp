@@ -54,15 +54,36 @@ std::optional<Plane> planeThroughPoints(const Point3f& a, const Point3f& b, cons
   return orientedPlane(unit, -unit.dot(a));
 }
 
-std::optional<Plane> fitPlaneLeastSquares(std::span<const Point3f> points) {
-  if (points.size() < 3) return std::nullopt;
-  const auto [mean, cov] = detail::meanAndScatter(points);
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);
+namespace {
+
+/// A least-squares plane and how far its points spread along its second principal axis.
+struct PlaneFit {
+  Plane plane;
+  double second_variance;  // second eigenvalue of the points' covariance [m^2]
+};
+
+/// The total least squares plane of points with this mean and scatter (of n points): the
+/// smallest principal axis.
+std::optional<PlaneFit> planeOfScatter(const Eigen::Vector3d& mean, const Eigen::Matrix3d& scatter, std::size_t n) {
+  if (n < 3) return std::nullopt;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter);
   if (solver.info() != Eigen::Success) return std::nullopt;
   const Eigen::Vector3d ev = solver.eigenvalues();
   if (ev(1) <= 1e-12 * std::max(1.0, ev(2))) return std::nullopt;  // collinear
   const Eigen::Vector3d normal = solver.eigenvectors().col(0);
-  return orientedPlane(normal.cast<float>(), static_cast<float>(-normal.dot(mean)));
+  const auto plane = orientedPlane(normal.cast<float>(), static_cast<float>(-normal.dot(mean)));
+  if (!plane) return std::nullopt;
+  return PlaneFit{*plane, std::max(0.0, ev(1)) / static_cast<double>(n)};
+}
+
+}  // namespace
+
+std::optional<Plane> fitPlaneLeastSquares(std::span<const Point3f> points) {
+  if (points.size() < 3) return std::nullopt;
+  const auto [mean, scatter] = detail::meanAndScatter(points);
+  const auto fit = planeOfScatter(mean, scatter, points.size());
+  if (!fit) return std::nullopt;
+  return fit->plane;
 }
 
 RansacResult ransacPlane(std::span<const Point3f> points, const RansacOptions& options) {
@@ -136,7 +157,7 @@ struct VoxelEntry {
 /// every frame, glibc hands their 1-2 MB back to the system and the next frame faults them in
 /// (about 200 page faults and 0.6 ms a VGA frame, a quarter of the stage).
 struct GroundScratch {
-  std::vector<Point3f> sample, pool, subset, inliers;
+  std::vector<Point3f> sample, pool, subset;
   std::vector<std::array<std::uint32_t, 3>> voxel;
   std::vector<VoxelEntry> entries, spare;
 };
@@ -248,15 +269,6 @@ void upFacingPoints(const std::vector<Point3f>& sample, float voxel_size, const 
   }
 }
 
-/// True when the points' second principal spread (standard deviation) is at least `min_sd`.
-bool spreadsInTwoDirections(const std::vector<Point3f>& points, float min_sd) {
-  if (points.size() < 3) return false;
-  const auto [mean, scatter] = detail::meanAndScatter(points);
-  const Eigen::Matrix3d cov = scatter / static_cast<double>(points.size());
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov, Eigen::EigenvaluesOnly);
-  return std::sqrt(std::max(0.0, solver.eigenvalues()(1))) >= min_sd;
-}
-
 /// A seeded uniform random subset of `target` of the points (all of them if fewer), into `subset`.
 void seededSubset(const std::vector<Point3f>& points, int target, std::uint64_t seed,
                   std::vector<Point3f>& subset) {
@@ -290,6 +302,8 @@ GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& con
   const Eigen::Vector3f up = Eigen::Vector3f(config.up[0], config.up[1], config.up[2]).normalized();
   const float min_cos = std::cos(config.max_tilt_deg * static_cast<float>(M_PI) / 180.0f);
 
+  // The refits' sums are taken about a point of the cloud (see detail::Moments3).
+  const Eigen::Vector3d origin = sample.front().cast<double>();
   std::vector<Point3f>& pool = scratch.pool;
   upFacingPoints(sample, config.normal_voxel_size, up, min_cos, scratch, pool);
   // Sparse scans (a far LiDAR ring) may leave no patch dense enough; fall back to all points.
@@ -323,19 +337,34 @@ GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& con
     if (!hypothesis.found) break;
 
     // Refit on the whole sample, so the plane uses every floor point and not only the pool.
+    // The inliers go straight into their sums (one pass over the sample a refit).
     Plane plane = hypothesis.plane;
-    std::vector<Point3f>& inliers = scratch.inliers;
+    std::size_t support = 0;
+    double second_variance = 0.0;  // of the last pass's inliers
     for (int pass = 0; pass < 2; ++pass) {
-      inliers.clear();
+      detail::Moments3 inliers(origin);
       for (const auto& p : sample)
-        if (std::abs(plane.signedDistance(p)) < groundBand(config, p)) inliers.push_back(p);
-      const auto refit = fitPlaneLeastSquares(inliers);
-      if (refit && refit->normal.dot(up) >= min_cos) plane = *refit;
+        if (std::abs(plane.signedDistance(p)) < groundBand(config, p)) inliers.add(p);
+      support = inliers.count();
+      if (support < 3) {
+        second_variance = 0.0;
+        continue;
+      }
+      const auto [mean, scatter] = inliers.meanAndScatter();
+      const auto refit = planeOfScatter(mean, scatter, support);
+      if (refit) {
+        second_variance = refit->second_variance;
+      } else {  // collinear or through the sensor: the spread still counts
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> spread(scatter, Eigen::EigenvaluesOnly);
+        second_variance = std::max(0.0, spread.eigenvalues()(1)) / static_cast<double>(support);
+      }
+      if (refit && refit->plane.normal.dot(up) >= min_cos) plane = refit->plane;
     }
-    if (static_cast<int>(inliers.size()) < min_support) break;
-    // A floor is a surface: its inliers spread in two directions. A plane that only slices
-    // through a wall (or another steep surface) at an admissible angle gathers a strip.
-    const bool strip = !spreadsInTwoDirections(inliers, 0.1f);
+    if (static_cast<int>(support) < min_support) break;
+    // A floor is a surface: its inliers spread in two directions (second principal standard
+    // deviation at least 10 cm). A plane that only slices through a wall (or another steep
+    // surface) at an admissible angle gathers a strip.
+    const bool strip = !(std::sqrt(second_variance) >= 0.1);
     std::erase_if(pool, [&](const Point3f& p) {
       return std::abs(plane.signedDistance(p)) < 2.0f * groundBand(config, p);
     });
@@ -343,7 +372,7 @@ GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& con
     // The floor has nothing under it: count sample points clearly below this plane.
     int below = 0;
     for (const auto& p : sample) below += plane.signedDistance(p) < -3.0f * groundBand(config, p);
-    candidates.push_back({plane, static_cast<int>(inliers.size()), below});
+    candidates.push_back({plane, static_cast<int>(support), below});
     // The next search runs on the points this plane does not explain (removed above).
   }
   result.candidates = static_cast<int>(candidates.size());

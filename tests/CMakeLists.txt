@@ -11,6 +11,7 @@ function(gppc_test name)
 endfunction()
 
 gppc_test(test_ground_plane)
+target_include_directories(test_ground_plane PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the refits' one-pass sums
 gppc_test(test_projection)
 gppc_test(test_grid_map)
 target_include_directories(test_grid_map PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the detector's rasterization

@@ -2,11 +2,13 @@
 // tilt bound and the floor-below-table rule, determinism, and clouds with no floor.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 #include <random>
 
 #include "gppc/ground_plane.hpp"
+#include "point_stats.hpp"
 
 using namespace gppc;
 
@@ -157,4 +159,26 @@ TEST(EstimateGroundPlane, SubsampleAgreesWithScoringEveryPoint) {
   EXPECT_LT(angleDeg(f.plane.normal, e.plane.normal), 0.5f);
   EXPECT_NEAR(f.plane.offset, e.plane.offset, 0.01f);
   EXPECT_NEAR(e.plane.offset, 1.0f, 0.01f);
+}
+
+// The ground stage's refits sum their inliers in one pass about a fixed origin (Moments3); the
+// oracle is the two-pass mean and scatter. A floor 3 mm thick seen 4-12 m away, the sums taken
+// about a point 10 m from the points' centre: the smallest eigenvalue, the floor's thickness
+// that decides its normal, must agree to 1e-6 of itself.
+TEST(Moments3, OnePassSumsAgreeWithTheTwoPassScatter) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> along(4.0f, 12.0f), across(-3.0f, 3.0f);
+  std::normal_distribution<float> thickness(0.0f, 0.003f);
+  std::vector<Point3f> pts;
+  for (int i = 0; i < 20000; ++i) pts.emplace_back(across(rng), -0.8f + thickness(rng), along(rng));
+  detail::Moments3 sums(Eigen::Vector3d(0.0, -0.8, 2.0));
+  for (const auto& p : pts) sums.add(p);
+  const auto [mean, scatter] = sums.meanAndScatter();
+  const auto [mean2, scatter2] = detail::meanAndScatter(pts);
+  ASSERT_EQ(sums.count(), pts.size());
+  EXPECT_LT((mean - mean2).norm(), 1e-9);
+  EXPECT_LT((scatter - scatter2).norm(), 1e-9 * scatter2.norm());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> a(scatter), b(scatter2);
+  EXPECT_NEAR(a.eigenvalues()(0), b.eigenvalues()(0), 1e-6 * b.eigenvalues()(0));
+  EXPECT_GT(std::abs(a.eigenvectors().col(0).dot(b.eigenvectors().col(0))), 1.0 - 1e-12);
 }
