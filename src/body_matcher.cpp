@@ -70,7 +70,7 @@ constexpr int kFlushBlocks = 128;  // 16-bit lanes hold this many blocks' sums (
 /// A weight in the first pass's units.
 std::int16_t scoreUnits(float x) { return static_cast<std::int16_t>(detail::roundHalfAway(x * kScoreUnits)); }
 // Heights that bound a template's [kHeightUnit]: a template whose highest cell is at most
-// kCapHeights[k] is bounded with the level's k-th cap (LevelMap::cap_prefix).
+// kCapHeights[k] is bounded with the level's k-th cap (LevelMap::bound_prefix).
 constexpr std::array<int, 3> kCapHeights = {300, 400, 520};
 constexpr float kShadowTop = 0.35f;       // highest obstacle whose shadow may hide part of a body [m]
 constexpr float kMaxShadow = 3.0f;        // longest shadow followed [m]
@@ -97,7 +97,8 @@ struct Rotated {
   std::vector<std::int16_t> wide_h;  // expected height of each block's cells [kHeightUnit]
   std::size_t wide_screen_blocks = 0;  // blocks of the screening sample
   std::vector<Block> wide_ring;        // the ring
-  std::vector<Run> runs;               // the body's runs, for the cap bound
+  std::vector<Run> runs;               // the body's runs, for the cap bound and the ring
+  std::vector<Run> hull_runs;          // the runs of the body and its ring together
   int cap = -1;                        // its cap (kCapHeights), -1: none bounds it
   // The body for the shape factor, kLanes cells a block.
   std::vector<Block> body;
@@ -141,6 +142,10 @@ struct Pads {
   int left = 0, top = 0, right = 0, bottom = 0;
 };
 
+/// Prefix sums of a level's cells, side by side (see LevelMap::bound_prefix).
+using PrefixLanes = std::int32_t __attribute__((vector_size(16)));
+constexpr int kCap = 0, kSeen = 1, kOccupiedCells = 2;
+
 /// The grid at one resolution, as cell states and heights, and laid out for the matcher's
 /// inner loop: one array per quantity, so that a run of template cells reads contiguous
 /// memory, and no branch on the cell's state.
@@ -161,10 +166,11 @@ struct LevelMap {
   std::vector<std::int16_t> occupied_wide;  // 1 where occupied, else 0
   /// With caps (the half-resolution level): along each padded row, prefix sums of the most a
   /// body cell here can add to the first pass's sum for a template no higher than
-  /// kCapHeights[k], and of the known cells. A run's sum is then two reads (the cap bound in
-  /// placementScoreAt()). Entry (x, y) is at prefixAt(x, y); rows have stride + 1 entries.
-  std::array<std::vector<std::int32_t>, kCapHeights.size()> cap_prefix;
-  std::vector<std::int32_t> known_prefix;
+  /// kCapHeights[k], of the known cells and of the occupied cells, side by side (lanes kCap,
+  /// kSeen, kOccupiedCells of bound_prefix[k]). A run's three sums are then two reads: the cap
+  /// bound and the ring's count in placementScoreAt(). Entry (x, y) is at prefixAt(x, y); rows
+  /// have stride + 1 entries.
+  std::array<std::vector<PrefixLanes>, kCapHeights.size()> bound_prefix;
   Pads pad;
   int stride = 0;                // cols + pad.left + pad.right
   float occluded_credit = 0.0f;  // what a body cell in the shadow of an obstacle earns
@@ -208,8 +214,7 @@ void LevelMap::pack(const Pads& pads, bool caps) {
       known[j] = st != kUnknown && st != kOccluded;
       occupied_wide[j] = occ;
     }
-  for (auto& p : cap_prefix) p.clear();
-  known_prefix.clear();
+  for (auto& p : bound_prefix) p.clear();
   if (!caps) return;
   // A cell seen occupied at height h earns at most the full credit when h <= H, less a unit
   // per millimetre above (a template cell of expected height e <= H earns 120 - |h - e| units):
@@ -217,28 +222,24 @@ void LevelMap::pack(const Pads& pads, bool caps) {
   // Off the grid every cell adds 0: the pad rows' sums are 0, the left pad's 0 and the right
   // pad's the row's total, so only the grid's cells are summed, all caps in one pass.
   const std::size_t entries = static_cast<std::size_t>(padded_rows) * (stride + 1);
-  known_prefix.assign(entries, 0);
-  for (auto& p : cap_prefix) p.assign(entries, 0);
+  for (auto& p : bound_prefix) p.assign(entries, PrefixLanes{});
   constexpr std::size_t kCaps = kCapHeights.size();
   for (int y = 0; y < rows; ++y) {
     const std::size_t cell = static_cast<std::size_t>(at(x0, y0 + y));
     const std::size_t entry = static_cast<std::size_t>(prefixAt(x0, y0 + y)) + 1;
-    std::array<std::int32_t, kCaps> sum{};
-    std::int32_t seen = 0;
-    std::array<std::int32_t*, kCaps> out{};
-    for (std::size_t k = 0; k < kCaps; ++k) out[k] = cap_prefix[k].data() + entry;
-    std::int32_t* seen_out = known_prefix.data() + entry;
+    std::array<PrefixLanes, kCaps> sum{};
+    std::array<PrefixLanes*, kCaps> out{};
+    for (std::size_t k = 0; k < kCaps; ++k) out[k] = bound_prefix[k].data() + entry;
     for (int x = 0; x < cols + pad.right; ++x) {
       if (x < cols) {
         const std::size_t j = cell + static_cast<std::size_t>(x);
         const int e = evidence[j], h = top_units[j];
         const bool occ = occupied_wide[j] != 0;
         for (std::size_t k = 0; k < kCaps; ++k)
-          sum[k] += e + (occ ? std::max(0, kCreditUnits - std::max(0, h - kCapHeights[k])) : 0);
-        seen += known[j];
+          sum[k] += PrefixLanes{e + (occ ? std::max(0, kCreditUnits - std::max(0, h - kCapHeights[k])) : 0),
+                                known[j], occ, 0};
       }
       for (std::size_t k = 0; k < kCaps; ++k) out[k][x] = sum[k];
-      seen_out[x] = seen;
     }
   }
 }
@@ -331,6 +332,17 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   });
   // The ring is counted whole once a placement passes the screen: no sample of it.
   blocksOf(isRing, kWideLanes, out.wide_ring, unused, cells, [](std::ptrdiff_t) {});
+  // The body and ring's runs, along each row in any order: the ring's occupied cells are the
+  // hull's less the body's (the ring is the hull less the body).
+  for (int dr = -R; dr <= R; ++dr)
+    for (int dc = -R; dc <= R; ++dc) {
+      const auto index = [&](int at) { return static_cast<std::ptrdiff_t>(dr + R) * side + (at + R); };
+      if (!near[index(dc)]) continue;
+      const int from = dc;
+      while (dc <= R && near[index(dc)]) ++dc;
+      out.hull_runs.push_back({static_cast<std::int16_t>(from), static_cast<std::int16_t>(dr),
+                               static_cast<std::int16_t>(dc - from)});
+    }
   // The runs, rejoined from their blocks (a run's blocks are consecutive and contiguous).
   for (const Block& b : out.wide) {
     Run* last = out.runs.empty() ? nullptr : &out.runs.back();
@@ -534,24 +546,37 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
         if (below(f * so_far, f * known, screen_below)) return -1.0f;
       }
       const bool ring_now = !ring_counted;  // the first check: the screen is passed
-      if (ring_now) ring = ringPenalty(), ring_counted = true;
-      if (boundBelow(so_far - ring, known, n - static_cast<float>(done), prune_below)) return -1.0f;
+      // With the level's prefix sums, the body's runs give the cap bound's sums and the ring's
+      // count with the hull's runs, two reads a run (exact: see LevelMap::bound_prefix);
+      // without, the ring's blocks are read.
+      bool by_runs = false;
+      PrefixLanes body_sums{};
       if constexpr (kInside) {
-        // The cap bound, once the screen is passed: the most the whole body can earn, two
-        // reads a run, against the known cells it has (exact: see LevelMap::cap_prefix). It
-        // prunes where the grid is occupied but too high for the template (furniture).
-        if (ring_now && t.cap >= 0 && !m.known_prefix.empty() && prune_below > 0.0f) {
+        if (ring_now && !m.bound_prefix[0].empty()) {
+          by_runs = true;
           const std::ptrdiff_t entry = m.prefixAt(col, row), entries = m.stride + 1;
-          const std::int32_t* caps = m.cap_prefix[static_cast<std::size_t>(t.cap)].data() + entry;
-          const std::int32_t* seen = m.known_prefix.data() + entry;
-          int cap = 0, seen_cells = 0;
-          for (const Run& r : t.runs) {
-            const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(r.dr) * entries + r.dc;
-            cap += caps[o + r.length] - caps[o], seen_cells += seen[o + r.length] - seen[o];
-          }
-          if (below(static_cast<float>(cap) / kScoreUnits - ring, static_cast<float>(seen_cells), prune_below)) return -1.0f;
+          const PrefixLanes* sums = m.bound_prefix[static_cast<std::size_t>(std::max(t.cap, 0))].data() + entry;
+          const auto sumOf = [&](const std::vector<Run>& runs) {
+            PrefixLanes of_runs{};
+            for (const Run& r : runs) {
+              const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(r.dr) * entries + r.dc;
+              of_runs += sums[o + r.length] - sums[o];
+            }
+            return of_runs;
+          };
+          body_sums = sumOf(t.runs);
+          const int ring_cells = sumOf(t.hull_runs)[kOccupiedCells] - body_sums[kOccupiedCells];
+          ring = kRingPenalty * static_cast<float>(ring_cells), ring_counted = true;
         }
       }
+      if (ring_now && !by_runs) ring = ringPenalty(), ring_counted = true;
+      if (boundBelow(so_far - ring, known, n - static_cast<float>(done), prune_below)) return -1.0f;
+      // The cap bound, once the screen is passed: the most the whole body can earn against the
+      // known cells it has. It prunes where the grid is occupied but too high for the template
+      // (furniture).
+      if (by_runs && t.cap >= 0 && prune_below > 0.0f &&
+          below(static_cast<float>(body_sums[kCap]) / kScoreUnits - ring, static_cast<float>(body_sums[kSeen]), prune_below))
+        return -1.0f;
     }
     if (!ring_counted) ring = ringPenalty();
     sum = static_cast<float>(sum_units) / kScoreUnits - ring;

@@ -180,7 +180,7 @@ TEST(BodyMatcher, SearchReachesTheExhaustiveBest) {
 
 TEST(BodyMatcher, SearchReachesTheExhaustiveBestBesideFurniture) {
   // The same beside a bench 0.55 m high, higher than any template, where the half-resolution
-  // search may drop placements by the most their cells could earn (LevelMap::cap_prefix): an
+  // search may drop placements by the most their cells could earn (LevelMap::bound_prefix): an
   // exact bound, so the search must still reach the exhaustive best. (A cap that gives no
   // height credit at all still passes here; the pose and heading tests above catch it.)
   const BodyMatcher matcher(makeDefaultTemplateBank(0.02f), MatchConfig{});
