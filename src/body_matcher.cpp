@@ -275,22 +275,53 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   std::vector<std::uint8_t> slice(canvas.size(), 0);
   const float half_length = 0.5f * static_cast<float>(t.cols) * src_cell;
   const float c = std::cos(theta), s = std::sin(theta);
-  for (int dr = -R; dr <= R; ++dr)
-    for (int dc = -R; dc <= R; ++dc) {
+  // Along each row, only the offsets whose body-frame position can fall on the template: within
+  // two source cells more than its half extents, x = (c dc + s dr) cell and y = (-s dc + c dr)
+  // cell bound dc to an interval (the rest of the square, up to nine tenths of it for a long
+  // template, was a third of building the bank).
+  const float ax = (0.5f * static_cast<float>(t.cols) + 2.0f) * src_cell / cell;
+  const float ay = (0.5f * static_cast<float>(t.rows) + 2.0f) * src_cell / cell;
+  const auto within = [](float coef, float rest, float a, float& lo, float& hi) {
+    // coef * dc + rest in [-a, a]
+    if (std::abs(coef) < 1e-3f) {
+      if (std::abs(rest) > a + 1.0f) lo = 1.0f, hi = -1.0f;  // none
+      return;
+    }
+    const float p = (-a - rest) / coef, q = (a - rest) / coef;
+    lo = std::max(lo, std::min(p, q)), hi = std::min(hi, std::max(p, q));
+  };
+  // The body's bounding box in offsets, then grown by the ring: the scans below stay in it.
+  struct {
+    int lo_c, hi_c, lo_r, hi_r;
+  } span{R, -R, R, -R};
+  for (int dr = -R; dr <= R; ++dr) {
+    float lo = static_cast<float>(-R), hi = static_cast<float>(R);
+    within(c, s * static_cast<float>(dr), ax, lo, hi);
+    within(-s, c * static_cast<float>(dr), ay, lo, hi);
+    if (lo > hi) continue;
+    const int first = std::max(-R, static_cast<int>(std::floor(lo)) - 1);
+    const int last = std::min(R, static_cast<int>(std::ceil(hi)) + 1);
+    for (int dc = first; dc <= last; ++dc) {
       // Body-frame position of the grid offset: R(-theta) * offset.
       const float x = (c * dc + s * dr) * cell, y = (-s * dc + c * dr) * cell;
-      const int sc = static_cast<int>(std::floor(x / src_cell + 0.5f)) + t.cols / 2;
-      const int sr = static_cast<int>(std::floor(y / src_cell + 0.5f)) + t.rows / 2;
+      // floorToLong is std::floor inline (a libm call without SSE4.1).
+      const int sc = static_cast<int>(detail::floorToLong(x / src_cell + 0.5f)) + t.cols / 2;
+      const int sr = static_cast<int>(detail::floorToLong(y / src_cell + 0.5f)) + t.rows / 2;
       if (sc < 0 || sr < 0 || sc >= t.cols || sr >= t.rows) continue;
       const std::size_t i = static_cast<std::size_t>(dr + R) * side + (dc + R);
       canvas[i] = t.height[static_cast<std::size_t>(sr) * t.cols + sc];
       body[i] = canvas[i] > 0.0f;
+      if (body[i]) span.lo_c = std::min(span.lo_c, dc), span.hi_c = std::max(span.hi_c, dc),
+                   span.lo_r = std::min(span.lo_r, dr), span.hi_r = std::max(span.hi_r, dr);
       // Templates lie along their columns (the stature axis).
       slice[i] = static_cast<std::uint8_t>(
           std::clamp(static_cast<int>((x + half_length) / kSliceLength), 0, kMaxSlices - 1));
     }
+  }
   const int ring = std::max(1, static_cast<int>(std::lround(kRingWidth / cell)));
   const auto near = dilate(body, side, side, ring);
+  span = {std::max(-R, span.lo_c - ring), std::min(R, span.hi_c + ring), std::max(-R, span.lo_r - ring),
+          std::min(R, span.hi_r + ring)};
   Rotated out;
   out.slice_min_cells = std::max(2, static_cast<int>(std::lround(kSliceMinArea / (cell * cell))));
   // The runs of the cells where `is` holds along each row, every kScreenRows-th row first (the
@@ -299,13 +330,13 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   const auto blocksOf = [&](const auto& is, int block_lanes, std::vector<Block>& blocks,
                             std::size_t& sample_blocks, std::size_t& cells, const auto& add) {
     for (int phase = 0; phase < kScreenRows; ++phase) {
-      for (int dr = -R; dr <= R; ++dr) {
+      for (int dr = span.lo_r; dr <= span.hi_r; ++dr) {
         if (((dr % kScreenRows) + kScreenRows) % kScreenRows != phase) continue;
         const auto index = [&](int dc) { return static_cast<std::ptrdiff_t>(dr + R) * side + (dc + R); };
-        for (int dc = -R; dc <= R; ++dc) {
+        for (int dc = span.lo_c; dc <= span.hi_c; ++dc) {
           if (!is(index(dc))) continue;
           const int from = dc;
-          while (dc <= R && is(index(dc))) ++dc;
+          while (dc <= span.hi_c && is(index(dc))) ++dc;
           for (int k = from; k < dc; k += block_lanes) {
             const int lanes = std::min(block_lanes, dc - k);
             blocks.push_back({static_cast<std::int16_t>(k), static_cast<std::int16_t>(dr),
@@ -334,12 +365,12 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   blocksOf(isRing, kWideLanes, out.wide_ring, unused, cells, [](std::ptrdiff_t) {});
   // The body and ring's runs, along each row in any order: the ring's occupied cells are the
   // hull's less the body's (the ring is the hull less the body).
-  for (int dr = -R; dr <= R; ++dr)
-    for (int dc = -R; dc <= R; ++dc) {
+  for (int dr = span.lo_r; dr <= span.hi_r; ++dr)
+    for (int dc = span.lo_c; dc <= span.hi_c; ++dc) {
       const auto index = [&](int at) { return static_cast<std::ptrdiff_t>(dr + R) * side + (at + R); };
       if (!near[index(dc)]) continue;
       const int from = dc;
-      while (dc <= R && near[index(dc)]) ++dc;
+      while (dc <= span.hi_c && near[index(dc)]) ++dc;
       out.hull_runs.push_back({static_cast<std::int16_t>(from), static_cast<std::int16_t>(dr),
                                static_cast<std::int16_t>(dc - from)});
     }
