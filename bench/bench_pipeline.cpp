@@ -172,6 +172,21 @@ void BM_gppc_stage(benchmark::State& state, const std::string& name, int stage) 
   }
 }
 
+/// Building a detector: the template bank read and every template rotated at both levels (the
+/// default bank: 42 templates x 72 rotations x 2 levels), what a command-line run or a node
+/// pays once before its first frame.
+void BM_construct(benchmark::State& state, bool lidar) {
+  DetectorConfig config;
+  if (lidar) config = configFor(Input{{}, 0, 0, {0, 0, 1}});
+  std::size_t templates = 0;
+  for (auto _ : state) {
+    const Detector detector(config);
+    templates = detector.matcher().bank().templates.size();
+    benchmark::DoNotOptimize(templates);
+  }
+  state.counters["templates"] = static_cast<double>(templates);
+}
+
 /// The method the usual way: PCL RANSAC (perpendicular-plane model, 0.02 m, tilt bound),
 /// ExtractIndices, ProjectInliers, an OpenCV occupancy image, cv::matchTemplate of one
 /// template rotated in 10 degree steps (TM_CCOEFF_NORMED).
@@ -271,6 +286,8 @@ void BM_reference(benchmark::State& state, const std::string& name) {
 }
 
 const int registered = [] {
+  benchmark::RegisterBenchmark("construct/camera", BM_construct, false)->Unit(benchmark::kMillisecond)->Iterations(3);
+  benchmark::RegisterBenchmark("construct/lidar", BM_construct, true)->Unit(benchmark::kMillisecond)->Iterations(3);
   const char* stages[] = {"ground", "project", "grid", "match"};
   for (const auto& [name, in] : inputs()) {
     const bool scale = name.rfind("scale_", 0) == 0 || name.rfind("grid_", 0) == 0;

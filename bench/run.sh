@@ -16,7 +16,7 @@ t = {b["run_name"].split("/min_time")[0]: b for b in benchmarks if b.get("aggreg
 least = {b["run_name"].split("/min_time")[0]: b.get("least_ms", float('nan'))
          for b in benchmarks if b.get("aggregate_name") == "min"}
 print(f"{'input':<24} {'points':>8} {'gppc ms':>9} {'least':>7} {'ground':>7} {'project':>8} {'grid':>6} {'match':>7} {'reference ms':>13} {'ratio':>6} {'peak MiB':>9}")
-for name in sorted({n.split('/', 1)[1] for n in t}):
+for name in sorted({n.split('/', 1)[1] for n in t if not n.startswith("construct/")}):
     g = t.get(f"gppc/{name}")
     if not g: continue
     st = [t.get(f"gppc_{s}/{name}", {}).get("real_time", float('nan')) for s in ("ground", "project", "grid", "match")]
@@ -24,4 +24,7 @@ for name in sorted({n.split('/', 1)[1] for n in t}):
     r = ref["real_time"] if ref else float('nan')
     fastest = least.get("gppc/" + name, float('nan'))
     print(f"{name:<24} {int(g['points']):>8} {g['real_time']:>9.2f} {fastest:>7.2f} {st[0]:>7.2f} {st[1]:>8.2f} {st[2]:>6.2f} {st[3]:>7.2f} {r:>13.2f} {r / g['real_time']:>6.1f} {g['peak_rss_MiB']:>9.0f}")
+for kind in ("camera", "lidar"):
+    c = next((b for n, b in t.items() if n.startswith(f"construct/{kind}")), None)
+    if c: print(f"building a detector ({kind} preset, {int(c['templates'])} templates rotated at both levels): {c['real_time']:.0f} ms")
 PY
