@@ -132,8 +132,11 @@ using detail::WideLanes;
 constexpr std::int16_t kNoHeightUnits = 30000;
 /// A height [m] in the first pass's units.
 std::int16_t heightUnits(float h) {
-  // roundHalfAway is std::lround inline (a libm call per occupied cell of every level otherwise).
-  return static_cast<std::int16_t>(std::clamp(detail::roundHalfAway(h / kHeightUnit), 0L, 20000L));
+  // Clamped before it is rounded, so that no height converts out of range (undefined: an
+  // infinite one, in a grid built by hand), and a NaN is 0. roundHalfAway is std::lround inline
+  // (a libm call per occupied cell of every level otherwise).
+  const float q = std::clamp(h / kHeightUnit, -1.0f, 20001.0f);
+  return q == q ? static_cast<std::int16_t>(std::clamp(detail::roundHalfAway(q), 0L, 20000L)) : std::int16_t{0};
 }
 
 /// Off-window cells kept on each side of a level, so that placements there need no bounds
@@ -1284,7 +1287,14 @@ MatchArea matchArea(const GridMap& g, const std::vector<Seed>& seeds, int margin
 }  // namespace
 
 std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
+  if (grid.cols < 0 || grid.rows < 0)
+    throw InvalidArgument(fmt::format("grid of {} x {} cells: negative size", grid.cols, grid.rows));
   if (grid.cols == 0 || grid.rows == 0) return {};
+  // A grid built by hand must hold cols x rows cells in each layer: the levels read them all.
+  const std::size_t cells = static_cast<std::size_t>(grid.cols) * static_cast<std::size_t>(grid.rows);
+  if (grid.occupied.size() != cells || grid.free.size() != cells || grid.max_height.size() != cells)
+    throw InvalidArgument(fmt::format("grid of {} x {} cells has layers of {}, {} and {} cells", grid.cols,
+                                      grid.rows, grid.occupied.size(), grid.free.size(), grid.max_height.size()));
   if (std::abs(grid.cell_size - impl_->bank.cell_size) > 1e-6f)
     throw InvalidArgument(fmt::format("grid cell size {} m differs from the template bank's {} m",
                                       grid.cell_size, impl_->bank.cell_size));

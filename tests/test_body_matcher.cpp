@@ -486,3 +486,19 @@ TEST(BodyMatcher, TheSearchsScoresAreTheReferenceScores) {
     EXPECT_LT(total / static_cast<float>(placements), 2e-5f) << "credit " << credit;
   }
 }
+
+TEST(BodyMatcher, AGridWhoseLayersDoNotFitItsSizeIsRejected) {
+  // A GridMap built by hand: every layer must hold cols x rows cells (the levels read them all).
+  const BodyMatcher matcher(makeDefaultTemplateBank(0.02f, std::vector<float>{1.85f}), MatchConfig{});
+  GridMap g = gridWithBody({1.0f, 1.0f}, standardPoses()[0], Eigen::Vector2f(0.5f, 0.5f), 0.0f);
+  ASSERT_NO_THROW((void)matcher.match(g));
+  GridMap short_heights = g;
+  short_heights.max_height.pop_back();
+  EXPECT_THROW((void)matcher.match(short_heights), InvalidArgument);
+  GridMap wider = g;
+  wider.cols += 1;
+  EXPECT_THROW((void)matcher.match(wider), InvalidArgument);
+  GridMap negative = g;
+  negative.rows = -g.rows;
+  EXPECT_THROW((void)matcher.match(negative), InvalidArgument);
+}
