@@ -937,7 +937,7 @@ struct BodyMatcher::Impl {
   }
 
   std::vector<Seed> seeds(const GridMap& g) const;
-  float scoreAt(const GridMap& grid, int t, float rotation, float col, float row, bool reference) const;
+  float scoreAt(const GridMap& grid, int t, float rotation, float col, float row, bool half, bool reference) const;
   std::vector<BodyMatch> searchSeed(const LevelMap& fine_map, const LevelMap& coarse_map,
                                     const GridMap& g, const Seed& seed) const;
 };
@@ -1342,25 +1342,29 @@ std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
   return kept;
 }
 
-float BodyMatcher::scoreAt(const GridMap& grid, int t, float rotation, float col, float row) const {
-  return impl_->scoreAt(grid, t, rotation, col, row, false);
+float BodyMatcher::scoreAt(const GridMap& grid, int t, float rotation, float col, float row, Level level) const {
+  return impl_->scoreAt(grid, t, rotation, col, row, level == Level::kHalf, false);
 }
 
-float BodyMatcher::referenceScoreAt(const GridMap& grid, int t, float rotation, float col, float row) const {
-  return impl_->scoreAt(grid, t, rotation, col, row, true);
+float BodyMatcher::referenceScoreAt(const GridMap& grid, int t, float rotation, float col, float row,
+                                    Level level) const {
+  return impl_->scoreAt(grid, t, rotation, col, row, level == Level::kHalf, true);
 }
 
-float BodyMatcher::Impl::scoreAt(const GridMap& grid, int t, float rotation, float col, float row,
+float BodyMatcher::Impl::scoreAt(const GridMap& grid, int t, float rotation, float col, float row, bool half,
                                  bool reference) const {
-  LevelMap fine_map;
+  LevelMap fine_map, coarse_map;
   const int reach = margin(grid.cell_size);
   fineLevel(grid, config.occluded_credit, Window{0, 0, grid.cols, grid.rows},
             Window{-reach, -reach, grid.cols + reach, grid.rows + reach}, fine_map);
-  const Rotated& rt = fine.at(static_cast<std::size_t>(t)).at(
-      static_cast<std::size_t>(wrap(static_cast<int>(std::lround(rotation / (2.0f * kPi) * angles)))));
-  const int c = static_cast<int>(std::lround(col)), r = static_cast<int>(std::lround(row));
-  return reference ? placementScoreAt<false, true>(fine_map, rt, c, r, -1e9f, -1.0f)
-                   : placementScore(fine_map, rt, c, r, -1e9f);
+  if (half) coarseLevel(fine_map, coarse_map);
+  const int a = wrap(static_cast<int>(std::lround(rotation / (2.0f * kPi) * angles)));
+  const Rotated& rt = (half ? coarse : fine).at(static_cast<std::size_t>(t)).at(static_cast<std::size_t>(a));
+  // The search's own rounding to a coarse cell.
+  const int c = static_cast<int>(half ? detail::roundHalfAway(col / 2.0f) : std::lround(col));
+  const int r = static_cast<int>(half ? detail::roundHalfAway(row / 2.0f) : std::lround(row));
+  const LevelMap& m = half ? coarse_map : fine_map;
+  return reference ? placementScoreAt<false, true>(m, rt, c, r, -1e9f, -1.0f) : placementScore(m, rt, c, r, -1e9f);
 }
 
 }  // namespace gppc

@@ -502,3 +502,46 @@ TEST(BodyMatcher, AGridWhoseLayersDoNotFitItsSizeIsRejected) {
   negative.rows = -g.rows;
   EXPECT_THROW((void)matcher.match(negative), InvalidArgument);
 }
+
+TEST(BodyMatcher, HalfResolutionScoresAreTheReferenceScores) {
+  // The coarse search's level counts a placement's ring from prefix sums (the occupied cells of
+  // the body and ring's runs less the body's), not from its ring's cells; referenceScoreAt()
+  // counts them cell by cell. A body with a box against its side and another across its feet,
+  // so that the ring holds occupied cells; placements on the body, beside it and over a box,
+  // with and without shadow credit.
+  const Eigen::Vector2f centre(2.0f, 2.0f);
+  GridMap g = gridWithBody({1.85f, 1.0f}, standardPoses()[0], centre, 0.0f);
+  const auto box = [&g](float u0, float u1, float v0, float v1, float h) {
+    for (int r = 0; r < g.rows; ++r)
+      for (int c = 0; c < g.cols; ++c) {
+        const Eigen::Vector2f p = g.cellCenter(static_cast<float>(c), static_cast<float>(r));
+        if (p.x() > u0 && p.x() < u1 && p.y() > v0 && p.y() < v1) {
+          const std::size_t i = g.index(c, r);
+          g.occupied[i] = 1, g.free[i] = 0, g.max_height[i] = h;
+        }
+      }
+  };
+  box(1.4f, 2.4f, 2.3f, 2.6f, 0.25f);   // along the body's side, touching it
+  box(2.95f, 3.3f, 1.6f, 2.4f, 0.35f);  // across the end of the body
+  const TemplateBank bank = makeDefaultTemplateBank(0.02f, std::vector<float>{1.85f});
+  const Eigen::Vector2f cell = g.toCell(centre);
+  for (const float credit : {0.0f, 0.3f}) {
+    MatchConfig config;
+    config.occluded_credit = credit;
+    const BodyMatcher matcher(bank, config);
+    float worst = 0.0f, best = 0.0f;
+    for (int t = 0; t < 4; ++t)
+      for (int a = 0; a < 72; a += 9)
+        for (const Eigen::Vector2f at : {cell, Eigen::Vector2f(cell.x() + 6, cell.y() + 9),
+                                         Eigen::Vector2f(cell.x() - 10, cell.y() - 4), g.toCell({3.1f, 2.0f})}) {
+          const float rotation = static_cast<float>(a) * 5.0f * float(M_PI) / 180.0f;
+          const auto half = BodyMatcher::Level::kHalf;
+          const float fast = matcher.scoreAt(g, t, rotation, std::round(at.x()), std::round(at.y()), half);
+          const float exact = matcher.referenceScoreAt(g, t, rotation, std::round(at.x()), std::round(at.y()), half);
+          worst = std::max(worst, std::abs(fast - exact));
+          best = std::max(best, exact);
+        }
+    EXPECT_GT(best, 0.4f) << "credit " << credit;  // the body is among the placements
+    EXPECT_LT(worst, 3e-4f) << "credit " << credit;
+  }
+}

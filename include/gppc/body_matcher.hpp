@@ -53,16 +53,20 @@ class BodyMatcher {
   /// pages: about 25 bytes per cell of the part of the grid that the search reaches (the whole
   /// grid at worst: 35 MB for a LiDAR's 24 m x 24 m grid).
   [[nodiscard]] std::vector<BodyMatch> match(const GridMap& grid) const;
-  /// Score of one placement at full resolution: template t turned by `rotation` [rad] (its
-  /// body-frame +x onto the grid's +u rotated toward +v) with its centroid at cell (col, row).
-  /// For tests and diagnostics.
+  /// The grid's resolution a score is taken at: the full one, or the search's half-resolution
+  /// level (cells twice the size, a placement at cell (col / 2, row / 2) rounded).
+  enum class Level { kFull, kHalf };
+  /// Score of one placement: template t turned by `rotation` [rad] (its body-frame +x onto the
+  /// grid's +u rotated toward +v) with its centroid at cell (col, row), as the search takes it at
+  /// that level (at half resolution with the prefix sums its bounds and ring count read). For
+  /// tests and diagnostics.
   [[nodiscard]] float scoreAt(const GridMap& grid, int t, float rotation, float col,
-                              float row) const;
+                              float row, Level level = Level::kFull) const;
   /// The same score worked out cell by cell in floating point. The search sums the evidence in
   /// whole units, its heights rounded to the millimetre (at most 1/240 of a cell's credit per
   /// cell; under 3e-4 of a score in the test that compares them): this is that exact computation.
   [[nodiscard]] float referenceScoreAt(const GridMap& grid, int t, float rotation, float col,
-                                       float row) const;
+                                       float row, Level level = Level::kFull) const;
   [[nodiscard]] const TemplateBank& bank() const;
 
  private:
