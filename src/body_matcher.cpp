@@ -327,64 +327,56 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
           std::min(R, span.hi_r + ring)};
   Rotated out;
   out.slice_min_cells = std::max(2, static_cast<int>(std::lround(kSliceMinArea / (cell * cell))));
-  // The runs of the cells where `is` holds along each row, every kScreenRows-th row first (the
-  // screening sample, spread over the whole body at any rotation), then the other rows phase by
-  // phase, cut into blocks; `add` takes each block's kLanes cells (-1: an unused lane).
-  const auto blocksOf = [&](const auto& is, int block_lanes, std::vector<Block>& blocks,
+  // The runs of the cells where `is` holds, row by row, each row's from left to right.
+  const auto runsOf = [&](const auto& is) {
+    std::vector<Run> runs;
+    for (int dr = span.lo_r; dr <= span.hi_r; ++dr)
+      for (int dc = span.lo_c; dc <= span.hi_c; ++dc) {
+        const auto index = [&](int at) { return static_cast<std::ptrdiff_t>(dr + R) * side + (at + R); };
+        if (!is(index(dc))) continue;
+        const int from = dc;
+        while (dc <= span.hi_c && is(index(dc))) ++dc;
+        runs.push_back({static_cast<std::int16_t>(from), static_cast<std::int16_t>(dr), static_cast<std::int16_t>(dc - from)});
+      }
+    return runs;
+  };
+  // The runs, every kScreenRows-th row first (the screening sample, spread over the whole body at
+  // any rotation), then the other rows phase by phase, cut into blocks; `add` takes each block's
+  // cells (-1: an unused lane).
+  const auto blocksOf = [&](const std::vector<Run>& runs, int block_lanes, std::vector<Block>& blocks,
                             std::size_t& sample_blocks, std::size_t& cells, const auto& add) {
     for (int phase = 0; phase < kScreenRows; ++phase) {
-      for (int dr = span.lo_r; dr <= span.hi_r; ++dr) {
-        if (((dr % kScreenRows) + kScreenRows) % kScreenRows != phase) continue;
-        const auto index = [&](int dc) { return static_cast<std::ptrdiff_t>(dr + R) * side + (dc + R); };
-        for (int dc = span.lo_c; dc <= span.hi_c; ++dc) {
-          if (!is(index(dc))) continue;
-          const int from = dc;
-          while (dc <= span.hi_c && is(index(dc))) ++dc;
-          for (int k = from; k < dc; k += block_lanes) {
-            const int lanes = std::min(block_lanes, dc - k);
-            blocks.push_back({static_cast<std::int16_t>(k), static_cast<std::int16_t>(dr),
-                              static_cast<std::uint8_t>(lanes)});
-            for (int i = 0; i < block_lanes; ++i) add(i < lanes ? index(k + i) : -1);
-            out.lo_dc = std::min(out.lo_dc, k), out.hi_dc = std::max(out.hi_dc, k + block_lanes - 1);
-            out.lo_dr = std::min(out.lo_dr, dr), out.hi_dr = std::max(out.hi_dr, dr);
-          }
-          cells += static_cast<std::size_t>(dc - from);
+      for (const Run& r : runs) {
+        if (((r.dr % kScreenRows) + kScreenRows) % kScreenRows != phase) continue;
+        const int end = r.dc + r.length;
+        for (int k = r.dc; k < end; k += block_lanes) {
+          const int lanes = std::min(block_lanes, end - k);
+          blocks.push_back({static_cast<std::int16_t>(k), r.dr, static_cast<std::uint8_t>(lanes)});
+          for (int i = 0; i < block_lanes; ++i)
+            add(i < lanes ? static_cast<std::ptrdiff_t>(r.dr + R) * side + (k + i + R) : -1);
+          out.lo_dc = std::min(out.lo_dc, k), out.hi_dc = std::max(out.hi_dc, k + block_lanes - 1);
+          out.lo_dr = std::min(out.lo_dr, static_cast<int>(r.dr)), out.hi_dr = std::max(out.hi_dr, static_cast<int>(r.dr));
         }
+        cells += static_cast<std::size_t>(r.length);
       }
       if (phase == 0) sample_blocks = blocks.size();
     }
   };
-  const auto isBody = [&body](std::ptrdiff_t i) { return body[i] != 0; };
-  const auto isRing = [&](std::ptrdiff_t i) { return near[i] != 0 && !body[i]; };
+  // The body's runs also serve the cap bound, and with the hull's (body and ring) the ring's
+  // count: its occupied cells are the hull's less the body's (the ring is the hull less the body).
+  out.runs = runsOf([&body](std::ptrdiff_t i) { return body[i] != 0; });
+  out.hull_runs = runsOf([&near](std::ptrdiff_t i) { return near[i] != 0; });
   std::size_t cells = 0, unused = 0;
-  blocksOf(isBody, kWideLanes, out.wide, out.wide_screen_blocks, out.cells,
+  blocksOf(out.runs, kWideLanes, out.wide, out.wide_screen_blocks, out.cells,
            [&](std::ptrdiff_t i) { out.wide_h.push_back(i < 0 ? 0 : heightUnits(canvas[i])); });
-  blocksOf(isBody, kLanes, out.body, unused, cells, [&](std::ptrdiff_t i) {
+  blocksOf(out.runs, kLanes, out.body, unused, cells, [&](std::ptrdiff_t i) {
     out.h.push_back(i < 0 ? 0.0f : canvas[i]);
     out.slice.push_back(i < 0 ? 0 : slice[i]);
     if (i >= 0) out.slices = std::max(out.slices, slice[i] + 1);
   });
   // The ring is counted whole once a placement passes the screen: no sample of it.
-  blocksOf(isRing, kWideLanes, out.wide_ring, unused, cells, [](std::ptrdiff_t) {});
-  // The body and ring's runs, along each row in any order: the ring's occupied cells are the
-  // hull's less the body's (the ring is the hull less the body).
-  for (int dr = span.lo_r; dr <= span.hi_r; ++dr)
-    for (int dc = span.lo_c; dc <= span.hi_c; ++dc) {
-      const auto index = [&](int at) { return static_cast<std::ptrdiff_t>(dr + R) * side + (at + R); };
-      if (!near[index(dc)]) continue;
-      const int from = dc;
-      while (dc <= span.hi_c && near[index(dc)]) ++dc;
-      out.hull_runs.push_back({static_cast<std::int16_t>(from), static_cast<std::int16_t>(dr),
-                               static_cast<std::int16_t>(dc - from)});
-    }
-  // The runs, rejoined from their blocks (a run's blocks are consecutive and contiguous).
-  for (const Block& b : out.wide) {
-    Run* last = out.runs.empty() ? nullptr : &out.runs.back();
-    if (last && last->dr == b.dr && last->dc + last->length == b.dc)
-      last->length = static_cast<std::int16_t>(last->length + b.lanes);
-    else
-      out.runs.push_back({b.dc, b.dr, static_cast<std::int16_t>(b.lanes)});
-  }
+  blocksOf(runsOf([&](std::ptrdiff_t i) { return near[i] != 0 && !body[i]; }), kWideLanes, out.wide_ring, unused,
+           cells, [](std::ptrdiff_t) {});
   const int highest = out.wide_h.empty() ? 0 : *std::max_element(out.wide_h.begin(), out.wide_h.end());
   for (std::size_t k = kCapHeights.size(); k-- > 0;)
     if (highest <= kCapHeights[k]) out.cap = static_cast<int>(k);
