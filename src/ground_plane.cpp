@@ -56,24 +56,24 @@ std::optional<Plane> planeThroughPoints(const Point3f& a, const Point3f& b, cons
 
 namespace {
 
-/// A least-squares plane and how far its points spread along its second principal axis.
+/// The total least squares plane of n points with this mean and scatter (the smallest principal
+/// axis; none for fewer than 3 points or a degenerate set), and how far they spread along their
+/// second principal axis, which a degenerate set still has.
 struct PlaneFit {
-  Plane plane;
-  double second_variance;  // second eigenvalue of the points' covariance [m^2]
+  std::optional<Plane> plane;
+  double second_variance = 0.0;  // second eigenvalue of the points' covariance [m^2]
 };
-
-/// The total least squares plane of points with this mean and scatter (of n points): the
-/// smallest principal axis.
-std::optional<PlaneFit> planeOfScatter(const Eigen::Vector3d& mean, const Eigen::Matrix3d& scatter, std::size_t n) {
-  if (n < 3) return std::nullopt;
+PlaneFit planeOfScatter(const Eigen::Vector3d& mean, const Eigen::Matrix3d& scatter, std::size_t n) {
+  PlaneFit fit;
+  if (n < 3) return fit;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter);
-  if (solver.info() != Eigen::Success) return std::nullopt;
+  if (solver.info() != Eigen::Success) return fit;
   const Eigen::Vector3d ev = solver.eigenvalues();
-  if (ev(1) <= 1e-12 * std::max(1.0, ev(2))) return std::nullopt;  // collinear
+  fit.second_variance = std::max(0.0, ev(1)) / static_cast<double>(n);
+  if (ev(1) <= 1e-12 * std::max(1.0, ev(2))) return fit;  // collinear
   const Eigen::Vector3d normal = solver.eigenvectors().col(0);
-  const auto plane = orientedPlane(normal.cast<float>(), static_cast<float>(-normal.dot(mean)));
-  if (!plane) return std::nullopt;
-  return PlaneFit{*plane, std::max(0.0, ev(1)) / static_cast<double>(n)};
+  fit.plane = orientedPlane(normal.cast<float>(), static_cast<float>(-normal.dot(mean)));
+  return fit;
 }
 
 }  // namespace
@@ -81,9 +81,7 @@ std::optional<PlaneFit> planeOfScatter(const Eigen::Vector3d& mean, const Eigen:
 std::optional<Plane> fitPlaneLeastSquares(std::span<const Point3f> points) {
   if (points.size() < 3) return std::nullopt;
   const auto [mean, scatter] = detail::meanAndScatter(points);
-  const auto fit = planeOfScatter(mean, scatter, points.size());
-  if (!fit) return std::nullopt;
-  return fit->plane;
+  return planeOfScatter(mean, scatter, points.size()).plane;
 }
 
 RansacResult ransacPlane(std::span<const Point3f> points, const RansacOptions& options) {
@@ -346,19 +344,12 @@ GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& con
       for (const auto& p : sample)
         if (std::abs(plane.signedDistance(p)) < groundBand(config, p)) inliers.add(p);
       support = inliers.count();
-      if (support < 3) {
-        second_variance = 0.0;
-        continue;
-      }
+      second_variance = 0.0;
+      if (support < 3) continue;
       const auto [mean, scatter] = inliers.meanAndScatter();
-      const auto refit = planeOfScatter(mean, scatter, support);
-      if (refit) {
-        second_variance = refit->second_variance;
-      } else {  // collinear or through the sensor: the spread still counts
-        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> spread(scatter, Eigen::EigenvaluesOnly);
-        second_variance = std::max(0.0, spread.eigenvalues()(1)) / static_cast<double>(support);
-      }
-      if (refit && refit->plane.normal.dot(up) >= min_cos) plane = refit->plane;
+      const PlaneFit refit = planeOfScatter(mean, scatter, support);
+      second_variance = refit.second_variance;
+      if (refit.plane && refit.plane->normal.dot(up) >= min_cos) plane = *refit.plane;
     }
     if (static_cast<int>(support) < min_support) break;
     // A floor is a surface: its inliers spread in two directions (second principal standard
