@@ -103,13 +103,17 @@ const std::map<std::string, Input>& inputs() {
   return all;
 }
 
+/// The LiDAR preset, its bank from the source tree's data/.
+DetectorConfig lidarPreset() {
+  DetectorConfig c = io::loadConfigYaml(GPPC_SOURCE_DIR "/config/lidar.yaml");
+  c.match.template_bank = GPPC_SOURCE_DIR "/data/" + c.match.template_bank;
+  return c;
+}
+
 DetectorConfig configFor(const Input& in) {
   DetectorConfig c;
   c.ground.up = in.up;
-  if (in.up[2] == 1) {  // the LiDAR preset, its bank from the source tree's data/
-    c = io::loadConfigYaml(GPPC_SOURCE_DIR "/config/lidar.yaml");
-    c.match.template_bank = GPPC_SOURCE_DIR "/data/" + c.match.template_bank;
-  }
+  if (in.up[2] == 1) c = lidarPreset();
   if (in.max_range > 0.0f) c.grid.max_range = in.max_range;
   return c;
 }
@@ -176,8 +180,7 @@ void BM_gppc_stage(benchmark::State& state, const std::string& name, int stage) 
 /// default bank: 42 templates x 72 rotations x 2 levels), what a command-line run or a node
 /// pays once before its first frame.
 void BM_construct(benchmark::State& state, bool lidar) {
-  DetectorConfig config;
-  if (lidar) config = configFor(Input{{}, 0, 0, {0, 0, 1}});
+  const DetectorConfig config = lidar ? lidarPreset() : DetectorConfig{};
   std::size_t templates = 0;
   for (auto _ : state) {
     const Detector detector(config);
