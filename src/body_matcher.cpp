@@ -116,6 +116,13 @@ struct Rotated {
 constexpr float kNoHeight = 1e4f;
 
 using detail::absOf;
+using detail::anyLane;
+using detail::Bytes;
+using detail::kByteLanes;
+using detail::loadBytes;
+using detail::nonZero;
+using detail::onesWhereEqual;
+using detail::storeBytes;
 using detail::kLanes;
 using detail::kWideLanes;
 using detail::Lanes;
@@ -204,19 +211,42 @@ void LevelMap::pack(const Pads& pads, bool caps) {
   evidence.assign(size, 0);
   known.assign(size, 0);
   occupied_wide.assign(size, 0);
-  for (int y = 0; y < rows; ++y)
-    for (int x = 0; x < cols; ++x) {
-      const std::size_t i = static_cast<std::size_t>(y) * cols + x;
-      const std::uint8_t st = state[i];
-      const std::ptrdiff_t j = at(x0 + x, y0 + y);
-      const bool occ = st == kOccupied;
-      top[j] = occ ? height[i] : kNoHeight;
-      occupied[j] = occ;
-      top_units[j] = occ ? heightUnits(height[i]) : kNoHeightUnits;
-      evidence[j] = evidence_of[st];
-      known[j] = st != kUnknown && st != kOccluded;
-      occupied_wide[j] = occ;
+  // The arrays hold an unknown cell's values; a row's evidence and known flags are written
+  // eight cells at a time, and its occupied cells' values one by one.
+  const auto set_occupied = [&](std::size_t i, std::ptrdiff_t j) {
+    top[j] = height[i];
+    occupied[j] = 1.0f;
+    top_units[j] = heightUnits(height[i]);
+    occupied_wide[j] = 1;
+  };
+  const WideLanes free_units = WideLanes{} + evidence_of[kFree], occupied_units = WideLanes{} + evidence_of[kOccupied];
+  const WideLanes near_units = WideLanes{} + evidence_of[kNearFree], occluded_units = WideLanes{} + evidence_of[kOccluded];
+  for (int y = 0; y < rows; ++y) {
+    const std::size_t i0 = static_cast<std::size_t>(y) * cols;
+    const std::ptrdiff_t j0 = at(x0, y0 + y);
+    const std::uint8_t* st = state.data() + i0;
+    int x = 0;
+    for (; x + kWideLanes <= cols; x += kWideLanes) {
+      const WideLanes s = detail::widen(st + x);
+      const auto is = [s](std::int16_t v) { return s == v; };  // -1 where the state is v
+      const WideLanes occ = is(kOccupied);
+      const WideLanes e = (occ & occupied_units) | (is(kFree) & free_units) | (is(kNearFree) & near_units) |
+                          (is(kOccluded) & occluded_units);
+      const WideLanes k = ~(is(kUnknown) | is(kOccluded)) & 1;
+      std::memcpy(evidence.data() + j0 + x, &e, sizeof e);
+      std::memcpy(known.data() + j0 + x, &k, sizeof k);
+      std::uint64_t any[2];
+      std::memcpy(any, &occ, sizeof any);
+      if ((any[0] | any[1]) == 0) continue;
+      for (int l = 0; l < kWideLanes; ++l)
+        if (st[x + l] == kOccupied) set_occupied(i0 + x + l, j0 + x + l);
     }
+    for (; x < cols; ++x) {
+      evidence[j0 + x] = evidence_of[st[x]];
+      known[j0 + x] = st[x] != kUnknown && st[x] != kOccluded;
+      if (st[x] == kOccupied) set_occupied(i0 + x, j0 + x);
+    }
+  }
   for (auto& p : bound_prefix) p.clear();
   if (!caps) return;
   // A cell seen occupied at height h earns at most the full credit when h <= H, less a unit
@@ -657,20 +687,35 @@ float placementScore(const LevelMap& m, const Rotated& t, int col, int row, floa
 void erodeInto(const std::vector<std::uint8_t>& in, int cols, int rows, int r, std::vector<std::uint8_t>& out) {
   std::vector<std::uint8_t>& inv = scratch().inv;
   inv.resize(in.size());
-  for (std::size_t i = 0; i < in.size(); ++i) inv[i] = in[i] ? 0 : 1;
+  const auto complement = [](const std::uint8_t* from, std::uint8_t* to, std::size_t n) {
+    std::size_t i = 0;
+    for (; i + kByteLanes <= n; i += kByteLanes) storeBytes(to + i, nonZero(loadBytes(from + i)) ^ 1);
+    for (; i < n; ++i) to[i] = from[i] ? 0 : 1;
+  };
+  complement(in.data(), inv.data(), in.size());
   dilateBox(inv, cols, rows, r, out);
-  for (auto& v : out) v = v ? 0 : 1;
+  complement(out.data(), out.data(), out.size());
 }
 
 /// Free cells within r cells of an occupied one become kNearFree.
 void markNearFree(LevelMap& m, int r) {
   std::vector<std::uint8_t>& occ = scratch().occ;
   std::vector<std::uint8_t>& near = scratch().near;
-  occ.resize(m.state.size());
-  for (std::size_t i = 0; i < occ.size(); ++i) occ[i] = m.state[i] == kOccupied;
+  const std::size_t n = m.state.size();
+  std::uint8_t* st = m.state.data();
+  occ.resize(n);
+  std::size_t i = 0;
+  for (; i + kByteLanes <= n; i += kByteLanes)
+    storeBytes(occ.data() + i, onesWhereEqual(loadBytes(st + i), kOccupied));
+  for (; i < n; ++i) occ[i] = st[i] == kOccupied;
   dilateBox(occ, m.cols, m.rows, r, near);
-  for (std::size_t i = 0; i < occ.size(); ++i)
-    if (m.state[i] == kFree && near[i]) m.state[i] = kNearFree;
+  static_assert(kNearFree == kFree + 1);
+  for (i = 0; i + kByteLanes <= n; i += kByteLanes) {
+    const Bytes s = loadBytes(st + i);
+    storeBytes(st + i, s + (onesWhereEqual(s, kFree) & loadBytes(near.data() + i)));  // near is 0 or 1
+  }
+  for (; i < n; ++i)
+    if (st[i] == kFree && near[i]) st[i] = kNearFree;
 }
 
 /// Unknown cells in the shadow of a low occupied one, seen from the sensor (its foot is the
@@ -684,9 +729,17 @@ void markOccluded(LevelMap& m, const GridMap& g) {
   const Eigen::Vector2f foot = g.toCell(Eigen::Vector2f::Zero());
   const float cell = g.cell_size;
   // In grid coordinates, whatever the window: the cells a ray marks do not depend on it.
+  // Cells hold kUnknown, kOccupied, kFree and the kOccluded marked so far: only kOccupied has
+  // bit 0 set, so eight cells without it are passed over at once.
+  static_assert((kUnknown & 1) == 0 && (kOccupied & 1) == 1 && (kFree & 1) == 0 && (kOccluded & 1) == 0);
+  constexpr std::uint64_t kBit0 = 0x0101010101010101ULL;
   for (int y = m.y0; y < m.y0 + m.rows; ++y)
     for (int x = m.x0; x < m.x0 + m.cols; ++x) {
       const std::size_t i = static_cast<std::size_t>(y - m.y0) * m.cols + (x - m.x0);
+      if (x + 8 <= m.x0 + m.cols && (load8(m.state.data() + i) & kBit0) == 0) {
+        x += 7;
+        continue;
+      }
       if (m.state[i] != kOccupied) continue;
       const Eigen::Vector2f ray = Eigen::Vector2f(x, y) - foot;
       const float d = ray.norm() * cell;
@@ -764,26 +817,43 @@ void fineLevel(const GridMap& g, float occluded_credit, const Window& w, const W
   erodeInto(s.dilated, ws.cols(), ws.rows(), kClose, s.closed);
   const std::vector<std::uint8_t>& closed = s.closed;
   m.x0 = ws.x0, m.y0 = ws.y0, m.cols = ws.cols(), m.rows = ws.rows();
-  m.state.assign(closed.size(), kUnknown);
+  m.state.resize(closed.size());
   m.height.resize(closed.size());
-  for (int y = ws.y0; y < ws.y1; ++y)
-    for (int x = ws.x0; x < ws.x1; ++x) {
-      const std::size_t i = g.index(x, y);
-      const std::size_t j = static_cast<std::size_t>(y - ws.y0) * ws.cols() + (x - ws.x0);
-      m.height[j] = g.max_height[i];
-      if (closed[j] || g.occupied[i]) {
-        m.state[j] = kOccupied;
-        if (!g.occupied[i]) {
-          float h = 0.0f;
-          for (int dy = -kClose; dy <= kClose; ++dy)
-            for (int dx = -kClose; dx <= kClose; ++dx)
-              if (g.contains(x + dx, y + dy)) h = std::max(h, g.max_height[g.index(x + dx, y + dy)]);
-          m.height[j] = h;
-        }
-      } else if (g.free[i]) {
-        m.state[j] = kFree;
-      }
+  // A cell the closing filled takes the highest height around it.
+  const auto fill = [&](int x, int y) {
+    float h = 0.0f;
+    for (int dy = -kClose; dy <= kClose; ++dy)
+      for (int dx = -kClose; dx <= kClose; ++dx)
+        if (g.contains(x + dx, y + dy)) h = std::max(h, g.max_height[g.index(x + dx, y + dy)]);
+    return h;
+  };
+  const int n = ws.cols();
+  for (int y = ws.y0; y < ws.y1; ++y) {
+    const std::size_t i0 = g.index(ws.x0, y), j0 = static_cast<std::size_t>(y - ws.y0) * n;
+    const std::uint8_t* c = closed.data() + j0;
+    const std::uint8_t* o = g.occupied.data() + i0;
+    const std::uint8_t* f = g.free.data() + i0;
+    std::uint8_t* st = m.state.data() + j0;
+    float* h = m.height.data() + j0;
+    std::copy_n(g.max_height.data() + i0, n, h);
+    // Occupied where closed or occupied, else free where seen free, else unknown; sixteen
+    // cells at a time, the filled ones (closed, not occupied) one by one.
+    int x = 0;
+    for (; x + kByteLanes <= n; x += kByteLanes) {
+      const Bytes closed_here = nonZero(loadBytes(c + x)), occupied_here = nonZero(loadBytes(o + x));
+      const Bytes occ = closed_here | occupied_here, free_here = nonZero(loadBytes(f + x)) & (occ ^ 1);
+      static_assert(kOccupied == 1 && kFree == 2 && kUnknown == 0);
+      storeBytes(st + x, occ | (free_here + free_here));
+      const Bytes filled = closed_here & (occupied_here ^ 1);
+      if (!anyLane(filled)) continue;
+      for (int k = 0; k < kByteLanes; ++k)
+        if (filled[k]) h[x + k] = fill(ws.x0 + x + k, y);
     }
+    for (; x < n; ++x) {
+      st[x] = c[x] || o[x] ? kOccupied : (f[x] ? kFree : kUnknown);
+      if (c[x] && !o[x]) h[x] = fill(ws.x0 + x, y);
+    }
+  }
   m.occluded_credit = occluded_credit;
   if (occluded_credit > 0.0f) {
     markOccluded(m, g);
@@ -813,26 +883,36 @@ void coarseLevel(const LevelMap& f, LevelMap& m) {
   // 2X and 2X + 1 as on the whole grid.
   m.x0 = f.x0 / 2, m.y0 = f.y0 / 2;
   m.cols = (f.cols + 1) / 2, m.rows = (f.rows + 1) / 2;
-  m.state.assign(static_cast<std::size_t>(m.cols) * m.rows, kUnknown);
-  m.height.assign(m.state.size(), 0.0f);
-  for (int y = 0; y < m.rows; ++y)
+  m.state.resize(static_cast<std::size_t>(m.cols) * m.rows);
+  m.height.resize(m.state.size());
+  // Each state's count in one int: occupied in bits 0-7, free or near free in 8-15, occluded
+  // in 16-23, so that a coarse cell's counts are the sum of its four cells' entries.
+  constexpr std::array<int, 5> kCount = {0, 1, 1 << 8, 1 << 8, 1 << 16};
+  static_assert(kUnknown == 0 && kOccupied == 1 && kFree == 2 && kNearFree == 3 && kOccluded == 4);
+  for (int y = 0; y < m.rows; ++y) {
+    // The second fine row, or none below the last one of an odd number of rows.
+    const bool two_rows = 2 * y + 1 < f.rows;
+    const std::uint8_t* s0 = f.state.data() + static_cast<std::size_t>(2 * y) * f.cols;
+    const std::uint8_t* s1 = two_rows ? s0 + f.cols : s0;
+    const float* h0 = f.height.data() + static_cast<std::size_t>(2 * y) * f.cols;
+    const float* h1 = two_rows ? h0 + f.cols : h0;
+    std::uint8_t* st = m.state.data() + static_cast<std::size_t>(y) * m.cols;
+    float* ht = m.height.data() + static_cast<std::size_t>(y) * m.cols;
     for (int x = 0; x < m.cols; ++x) {
-      int occ = 0, fr = 0, hidden = 0;
-      float h = 0.0f;
-      for (int dy = 0; dy < 2; ++dy)
-        for (int dx = 0; dx < 2; ++dx) {
-          const int fx = 2 * x + dx, fy = 2 * y + dy;
-          if (fx >= f.cols || fy >= f.rows) continue;
-          const std::size_t i = static_cast<std::size_t>(fy) * f.cols + fx;
-          occ += f.state[i] == kOccupied;
-          fr += f.state[i] == kFree || f.state[i] == kNearFree;
-          hidden += f.state[i] == kOccluded;
-          h = std::max(h, f.height[i]);
-        }
-      const std::size_t j = static_cast<std::size_t>(y) * m.cols + x;
-      m.state[j] = occ ? kOccupied : (fr >= 2 ? kFree : (hidden ? kOccluded : kUnknown));
-      m.height[j] = h;
+      const int fx = 2 * x;
+      const bool two_cols = fx + 1 < f.cols;
+      int count = kCount[s0[fx]];
+      float h = std::max(0.0f, h0[fx]);
+      if (two_cols) count += kCount[s0[fx + 1]], h = std::max(h, h0[fx + 1]);
+      if (two_rows) {
+        count += kCount[s1[fx]], h = std::max(h, h1[fx]);
+        if (two_cols) count += kCount[s1[fx + 1]], h = std::max(h, h1[fx + 1]);
+      }
+      const int occ = count & 0xFF, fr = count >> 8 & 0xFF, hidden = count >> 16;
+      st[x] = occ ? kOccupied : (fr >= 2 ? kFree : (hidden ? kOccluded : kUnknown));
+      ht[x] = h;
     }
+  }
   markNearFree(m, 1);
   m.occluded_credit = f.occluded_credit;
   m.pack(pads, /*caps=*/true);

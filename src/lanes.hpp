@@ -73,4 +73,42 @@ inline int sumOfWide(WideLanes v) {
   return s;
 }
 
+/// Sixteen bytes as one SIMD register: the matcher's passes over a level's cell states and
+/// the grid's byte layers, sixteen cells at a time.
+constexpr int kByteLanes = 16;
+using Bytes = std::uint8_t __attribute__((vector_size(16)));
+/// Eight bytes, widened to WideLanes by __builtin_convertvector.
+using HalfBytes = std::uint8_t __attribute__((vector_size(8)));
+
+inline Bytes loadBytes(const std::uint8_t* p) {
+  Bytes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void storeBytes(std::uint8_t* p, Bytes v) { std::memcpy(p, &v, sizeof v); }
+/// A comparison's result on Bytes: -1 true, 0 false, as signed chars.
+using ByteMask = signed char __attribute__((vector_size(16)));
+/// 1 in each lane where m is true, else 0.
+inline Bytes onesWhere(ByteMask m) {
+  Bytes r;
+  std::memcpy(&r, &m, sizeof r);
+  return r & 1;
+}
+/// 1 in each lane where v's is not zero, else 0 (a byte layer read as flags, whatever value
+/// a grid built by hand stores for true).
+inline Bytes nonZero(Bytes v) { return onesWhere(v != Bytes{}); }
+/// 1 in each lane where v's is x, else 0.
+inline Bytes onesWhereEqual(Bytes v, std::uint8_t x) { return onesWhere(v == x); }
+inline bool anyLane(Bytes v) {
+  std::uint64_t a, b;
+  std::memcpy(&a, &v, 8);
+  std::memcpy(&b, reinterpret_cast<const char*>(&v) + 8, 8);
+  return (a | b) != 0;
+}
+inline WideLanes widen(const std::uint8_t* p) {
+  HalfBytes v;
+  std::memcpy(&v, p, sizeof v);
+  return __builtin_convertvector(v, WideLanes);
+}
+
 }  // namespace gppc::detail

@@ -158,15 +158,9 @@ std::pair<CellBounds, int> pass(const CloudView& cloud, const Coefficients& c, f
 
 /// free = seen and not occupied, sixteen cells at a time (a LiDAR's grid has over a million).
 void freeWhereSeen(std::uint8_t* seen, const std::uint8_t* occupied, std::size_t cells) {
-  using Bytes = std::uint8_t __attribute__((vector_size(16)));
   std::size_t i = 0;
-  for (; i + sizeof(Bytes) <= cells; i += sizeof(Bytes)) {
-    Bytes s, o;
-    std::memcpy(&s, seen + i, sizeof s);
-    std::memcpy(&o, occupied + i, sizeof o);
-    s &= o ^ 1;
-    std::memcpy(seen + i, &s, sizeof s);
-  }
+  for (; i + kByteLanes <= cells; i += kByteLanes)
+    storeBytes(seen + i, loadBytes(seen + i) & (loadBytes(occupied + i) ^ 1));
   for (; i < cells; ++i) seen[i] &= occupied[i] ^ 1u;
 }
 
