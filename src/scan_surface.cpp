@@ -1,6 +1,7 @@
 #include "gppc/scan_surface.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "gppc/ground_plane.hpp"
@@ -22,12 +23,15 @@ std::vector<int> ringsByElevation(const CloudView& cloud, int& rings) {
   const int bins = static_cast<int>(std::lround(180.0f / kBinDeg)) + 1;
   std::vector<int> bin_of(cloud.points.size(), -1);
   std::vector<int> count(static_cast<std::size_t>(bins), 0);
-  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    const Point3f& p = cloud.points[i];
-    if (!isFinite(p)) continue;
-    const int b = detail::elevationBin(p.x(), p.y(), p.z(), kBinDeg, bins);
-    bin_of[i] = b;
-    ++count[static_cast<std::size_t>(b)];
+  const std::size_t n = cloud.points.size();
+  for (std::size_t i = 0; i < n; i += 2) {
+    const std::size_t j = std::min(i + 1, n - 1);  // an odd count's last return twice
+    const std::array<bool, 2> finite = {isFinite(cloud.points[i]), j > i && isFinite(cloud.points[j])};
+    if (!finite[0] && !finite[1]) continue;
+    const std::array<int, 2> b =
+        detail::elevationBins(cloud.points[i].data(), cloud.points[j].data(), finite, kBinDeg, bins);
+    for (std::size_t k = 0; k < 2; ++k)
+      if (finite[k]) bin_of[i + k] = b[k], ++count[static_cast<std::size_t>(b[k])];
   }
   struct Run {
     int first, last, points;
@@ -114,14 +118,21 @@ ScanImage organizeScan(const CloudView& cloud) {
 
   image.rings = rings, image.columns = columns, image.wraps = true;
   image.index.assign(static_cast<std::size_t>(rings) * columns, -1);
-  for (std::size_t i = 0; i < ring.size(); ++i) {
-    if (ring[i] < 0) continue;
-    const Point3f& p = cloud.points[i];
-    const int col = detail::azimuthColumn(p.x(), p.y(), step, phase, columns);
-    auto& slot = image.index[static_cast<std::size_t>(ring[i]) * columns + col];
-    // Two returns in one slot (a ring's step a little off the median): keep the nearer.
-    if (slot < 0 || p.squaredNorm() < cloud.points[static_cast<std::size_t>(slot)].squaredNorm())
-      slot = static_cast<std::int32_t>(i);
+  const std::size_t n = ring.size();
+  for (std::size_t i = 0; i < n; i += 2) {
+    const std::size_t j = std::min(i + 1, n - 1);
+    const std::array<bool, 2> in_ring = {ring[i] >= 0, j > i && ring[j] >= 0};  // finite
+    if (!in_ring[0] && !in_ring[1]) continue;
+    const std::array<int, 2> col =
+        detail::azimuthColumns(cloud.points[i].data(), cloud.points[j].data(), in_ring, step, phase, columns);
+    for (std::size_t k = 0; k < 2; ++k) {
+      if (!in_ring[k]) continue;
+      const Point3f& p = cloud.points[i + k];
+      auto& slot = image.index[static_cast<std::size_t>(ring[i + k]) * columns + col[k]];
+      // Two returns in one slot (a ring's step a little off the median): keep the nearer.
+      if (slot < 0 || p.squaredNorm() < cloud.points[static_cast<std::size_t>(slot)].squaredNorm())
+        slot = static_cast<std::int32_t>(i + k);
+    }
   }
   return image;
 }

@@ -3,7 +3,9 @@
 // on a bin's edge included.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "scan_angles.hpp"
@@ -112,4 +114,38 @@ TEST(ScanAngles, AzimuthColumnsAreTheLibraryFormulas) {
   }
   EXPECT_EQ(wrong, 0) << "of " << cases;
   EXPECT_GT(at_edge, 100000);
+}
+
+// organizeScan() takes the arc tangents of two returns at a time (one SIMD pair): each lane
+// must give the single return's bin and column, whatever its neighbour, a NaN one included.
+TEST(ScanAngles, PairsGiveEachReturnsBinAndColumn) {
+  std::mt19937 rng(4242);
+  std::uniform_real_distribution<float> coordinate(-60.0f, 60.0f), unit(0.0f, 1.0f);
+  const double step = 2.0 * M_PI / 2048 * (1.0 + 3e-5), phase = 0.3;
+  const int columns = static_cast<int>(std::lround(2.0 * M_PI / step));
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const auto onEdge = [&] {  // a return whose elevation lies within float rounding of a bin's edge
+    const int k = static_cast<int>(unit(rng) * 9000.0f);
+    const double el = ((k + 0.5) * static_cast<double>(kBinDeg) - 90.0) * M_PI / 180.0;
+    const double az = (std::floor(unit(rng) * columns) + 0.5 + phase) * step, range = 0.5 + 80.0 * unit(rng);
+    return std::array<float, 3>{static_cast<float>(range * std::cos(el) * std::cos(az)),
+                                static_cast<float>(range * std::cos(el) * std::sin(az)),
+                                static_cast<float>(range * std::sin(el))};
+  };
+  int wrong = 0, pairs = 0;
+  for (int i = 0; i < 200000; ++i) {
+    std::array<float, 3> p = i % 2 ? onEdge() : std::array<float, 3>{coordinate(rng), coordinate(rng), coordinate(rng)};
+    std::array<float, 3> q = i % 3 ? onEdge() : std::array<float, 3>{coordinate(rng), coordinate(rng), coordinate(rng)};
+    if (i % 7 == 0) q = {nan, nan, nan};
+    if (i % 11 == 0) p = {0.0f, 0.0f, i % 2 ? 1.0f : 0.0f};  // straight up, or the origin
+    const bool q_valid = i % 7 != 0;
+    const auto bins = gppc::detail::elevationBins(p.data(), q.data(), {true, q_valid}, kBinDeg, kBins);
+    const auto cols = gppc::detail::azimuthColumns(p.data(), q.data(), {true, q_valid}, step, phase, columns);
+    ++pairs;
+    wrong += bins[0] != elevationBin(p[0], p[1], p[2], kBinDeg, kBins);
+    wrong += cols[0] != azimuthColumn(p[0], p[1], step, phase, columns);
+    wrong += bins[1] != (q_valid ? elevationBin(q[0], q[1], q[2], kBinDeg, kBins) : -1);
+    wrong += cols[1] != (q_valid ? azimuthColumn(q[0], q[1], step, phase, columns) : -1);
+  }
+  EXPECT_EQ(wrong, 0) << "of " << pairs << " pairs";
 }
