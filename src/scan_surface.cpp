@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "gppc/ground_plane.hpp"
+#include "morphology.hpp"
 #include "scan_angles.hpp"
 
 namespace gppc {
@@ -147,20 +148,27 @@ GridMap fillScanSurface(GridMap grid, const CloudView& cloud, const ScanImage& i
   const GroundFrame frame = GroundFrame::fromPlane(plane);
   struct Vertex {
     float col, row, h;  // fractional cell coordinates (cell centres are integers), height
-    bool kept;
   };
-  std::vector<Vertex> vertex(image.index.size(), {0, 0, 0, false});
-  for (std::size_t i = 0; i < image.index.size(); ++i) {
+  // This thread's buffers, kept between scans (a 128-beam scan has 260,000 slots): a vertex is
+  // read only where `kept` is 1, so only `kept` is cleared.
+  thread_local std::vector<Vertex> vertex_buffer;
+  thread_local std::vector<std::uint8_t> kept_buffer;
+  const std::size_t slots = image.index.size();
+  if (vertex_buffer.size() < slots) vertex_buffer.resize(slots);
+  kept_buffer.assign(slots + 8, 0);  // 8 more: the quad loop reads eight flags at a time
+  std::vector<Vertex>& vertex = vertex_buffer;
+  const std::uint8_t* kept = kept_buffer.data();
+  for (std::size_t i = 0; i < slots; ++i) {
     if (image.index[i] < 0) continue;
     const Point3f& p = cloud.points[static_cast<std::size_t>(image.index[i])];
     if (!isFinite(p)) continue;
     const float h = plane.signedDistance(p);
-    const bool kept = h >= std::max(groundBand(ground, p), projection.min_height) && h <= projection.max_height;
-    if (!kept) continue;
+    if (!(h >= std::max(groundBand(ground, p), projection.min_height) && h <= projection.max_height)) continue;
     const Eigen::Vector2f uv = frame.toPlane(p);
     if (uv.squaredNorm() > max_range * max_range) continue;  // as projectAboveGround drops it
     const Eigen::Vector2f c = grid.toCell(uv);
-    vertex[i] = {c.x(), c.y(), h, true};
+    vertex[i] = {c.x(), c.y(), h};
+    kept_buffer[i] = 1;
   }
   const float cell = grid.cell_size;
   const float short2 = (kShortEdge / cell) * (kShortEdge / cell);
@@ -206,19 +214,25 @@ GridMap fillScanSurface(GridMap grid, const CloudView& cloud, const ScanImage& i
     drawEdge(a, b), drawEdge(b, c), drawEdge(c, a);
   };
   const int last_column = image.wraps ? image.columns : image.columns - 1;
+  const auto slot = [&](int ring, int column) { return static_cast<std::size_t>(ring) * image.columns + column; };
   for (int k = 0; k + 1 < image.rings; ++k)
     for (int j = 0; j < last_column; ++j) {
       const int j1 = (j + 1) % image.columns;
-      const auto at = [&](int ring, int column) -> const Vertex& {
-        return vertex[static_cast<std::size_t>(ring) * image.columns + column];
-      };
-      const Vertex &a = at(k, j), &b = at(k, j1), &c = at(k + 1, j), &d = at(k + 1, j1);
+      // Both triangles of quad j need b = (k, j1) and c = (k + 1, j): eight quads without
+      // them (most of a scan, the floor) are passed over at once, short of the wrap.
+      if (j + 9 <= image.columns && (detail::load8(kept + slot(k, j + 1)) & detail::load8(kept + slot(k + 1, j))) == 0) {
+        j += 7;
+        continue;
+      }
+      const std::size_t ia = slot(k, j), ib = slot(k, j1), ic = slot(k + 1, j), id = slot(k + 1, j1);
+      if (!kept[ib] || !kept[ic]) continue;
+      const Vertex &a = vertex[ia], &b = vertex[ib], &c = vertex[ic], &d = vertex[id];
       // Quad a b / c d: triangles a-b-c and b-d-c; a-b and c-d run along rings, the rest across.
-      if (a.kept && b.kept && c.kept && edgeOk(a, b, scan.max_column_gap) &&
-          edgeOk(a, c, scan.max_ring_gap) && edgeOk(b, c, scan.max_ring_gap))
+      if (kept[ia] && edgeOk(a, b, scan.max_column_gap) && edgeOk(a, c, scan.max_ring_gap) &&
+          edgeOk(b, c, scan.max_ring_gap))
         fillTriangle(a, b, c);
-      if (b.kept && d.kept && c.kept && edgeOk(c, d, scan.max_column_gap) &&
-          edgeOk(b, d, scan.max_ring_gap) && edgeOk(b, c, scan.max_ring_gap))
+      if (kept[id] && edgeOk(c, d, scan.max_column_gap) && edgeOk(b, d, scan.max_ring_gap) &&
+          edgeOk(b, c, scan.max_ring_gap))
         fillTriangle(b, d, c);
     }
   return grid;
