@@ -52,6 +52,10 @@ TEST(ScanAngles, ArcTangentIsWithin4e8Rad) {
     for (const double r : {1e-3, 1.0, 80.0}) {
       const double x = r * std::cos(a), y = r * std::sin(a);
       worst = std::max(worst, std::abs(approxAtan2(y, x) - std::atan2(y, x)));
+      // The pair version (organizeScan's) gives each lane the scalar value to the bit.
+      const gppc::detail::Double2 pair = approxAtan2(gppc::detail::Double2{y, -x}, gppc::detail::Double2{x, y});
+      ASSERT_EQ(pair[0], approxAtan2(y, x)) << x << " " << y;
+      ASSERT_EQ(pair[1], approxAtan2(-x, y)) << x << " " << y;
     }
   }
   EXPECT_LT(worst, 4e-8);
