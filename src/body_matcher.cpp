@@ -798,6 +798,22 @@ Window shadowWindow(const Window& w, const GridMap& g, int halo) {
   return out.grown(halo, g);
 }
 
+/// Throws InvalidArgument unless the n heights h of row y from column x0 are all finite: a
+/// grid built by hand with an infinite or NaN height would give NaN scores, or a closed cell an
+/// infinite height. Four at a time (x * 0 is 0 for a finite x, NaN otherwise), so that the
+/// check costs little beside the copy.
+void throwUnlessFinite(const float* h, int n, int x0, int y) {
+  Lanes acc{};
+  int x = 0;
+  for (; x + kLanes <= n; x += kLanes) acc += loadLanes(h + x) * 0.0f;
+  float rest = sumOfLanes(acc);
+  for (; x < n; ++x) rest += h[x] * 0.0f;
+  if (rest == 0.0f) return;
+  for (x = 0; x < n && std::isfinite(h[x]); ++x) {
+  }
+  throw InvalidArgument(fmt::format("grid height {} m in cell ({}, {}) is not finite", h[x], x0 + x, y));
+}
+
 /// Full-resolution level over the window w: occupancy closed over gaps of kClose cells (sparse
 /// sensor rows), the filled cells taking the highest neighbouring height. A cell's state depends
 /// on the grid within 2 kClose + 2 cells of it (closing, near-free marking) and, where shadows
@@ -836,6 +852,7 @@ void fineLevel(const GridMap& g, float occluded_credit, const Window& w, const W
     std::uint8_t* st = m.state.data() + j0;
     float* h = m.height.data() + j0;
     std::copy_n(g.max_height.data() + i0, n, h);
+    throwUnlessFinite(h, n, ws.x0, y);
     // Occupied where closed or occupied, else free where seen free, else unknown; sixteen
     // cells at a time, the filled ones (closed, not occupied) one by one.
     int x = 0;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "gppc/body_matcher.hpp"
@@ -501,6 +502,29 @@ TEST(BodyMatcher, AGridWhoseLayersDoNotFitItsSizeIsRejected) {
   GridMap negative = g;
   negative.rows = -g.rows;
   EXPECT_THROW((void)matcher.match(negative), InvalidArgument);
+}
+
+TEST(BodyMatcher, AGridWithAHeightThatIsNotFiniteIsRejected) {
+  // A GridMap built by hand with an infinite or NaN height where the search reads: NaN scores
+  // (or an infinite height for a cell the closing fills) unless it is rejected. An occupied
+  // cell of the body, and a free cell beside it.
+  const BodyMatcher matcher(makeDefaultTemplateBank(0.02f, std::vector<float>{1.85f}), MatchConfig{});
+  const GridMap g = gridWithBody({1.85f, 1.0f}, standardPoses()[0], Eigen::Vector2f(2.0f, 2.0f), 0.0f);
+  ASSERT_EQ(matcher.match(g).size(), 1u);
+  const Eigen::Vector2f centre = g.toCell({2.0f, 2.0f});
+  const int c = static_cast<int>(std::lround(centre.x())), r = static_cast<int>(std::lround(centre.y()));
+  ASSERT_EQ(g.occupied[g.index(c, r)], 1);
+  for (const float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    GridMap body = g;
+    body.max_height[body.index(c, r)] = bad;
+    EXPECT_THROW((void)matcher.match(body), InvalidArgument) << bad;
+    EXPECT_THROW((void)matcher.scoreAt(body, 0, 0.0f, centre.x(), centre.y()), InvalidArgument) << bad;
+    GridMap beside = g;
+    const std::size_t i = beside.index(c, r - 20);  // 40 cm off the axis: past the body's side
+    ASSERT_EQ(beside.occupied[i], 0);
+    beside.max_height[i] = bad;
+    EXPECT_THROW((void)matcher.match(beside), InvalidArgument) << bad;
+  }
 }
 
 TEST(BodyMatcher, HalfResolutionScoresAreTheReferenceScores) {

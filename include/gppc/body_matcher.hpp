@@ -52,6 +52,9 @@ class BodyMatcher {
   /// Each calling thread keeps buffers from one call to the next, so that frames reuse their
   /// pages: about 25 bytes per cell of the part of the grid that the search reaches (the whole
   /// grid at worst: 35 MB for a LiDAR's 24 m x 24 m grid).
+  /// Throws InvalidArgument for a grid whose layers do not hold cols x rows cells, whose cell
+  /// size is not the bank's, or with a height that is not finite where the search reads it
+  /// (around the regions of occupied cells).
   [[nodiscard]] std::vector<BodyMatch> match(const GridMap& grid) const;
   /// The grid's resolution a score is taken at: the full one, or the search's half-resolution
   /// level (cells twice the size, a placement at cell (col / 2, row / 2) rounded).
