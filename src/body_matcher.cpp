@@ -235,9 +235,7 @@ void LevelMap::pack(const Pads& pads, bool caps) {
       const WideLanes k = ~(is(kUnknown) | is(kOccluded)) & 1;
       std::memcpy(evidence.data() + j0 + x, &e, sizeof e);
       std::memcpy(known.data() + j0 + x, &k, sizeof k);
-      std::uint64_t any[2];
-      std::memcpy(any, &occ, sizeof any);
-      if ((any[0] | any[1]) == 0) continue;
+      if (!anyLane(occ)) continue;
       for (int l = 0; l < kWideLanes; ++l)
         if (st[x + l] == kOccupied) set_occupied(i0 + x + l, j0 + x + l);
     }
@@ -809,9 +807,8 @@ void throwUnlessFinite(const float* h, int n, int x0, int y) {
   float rest = sumOfLanes(acc);
   for (; x < n; ++x) rest += h[x] * 0.0f;
   if (rest == 0.0f) return;
-  for (x = 0; x < n && std::isfinite(h[x]); ++x) {
-  }
-  throw InvalidArgument(fmt::format("grid height {} m in cell ({}, {}) is not finite", h[x], x0 + x, y));
+  const float* bad = std::find_if(h, h + n, [](float v) { return !std::isfinite(v); });
+  throw InvalidArgument(fmt::format("grid height {} m in cell ({}, {}) is not finite", *bad, x0 + (bad - h), y));
 }
 
 /// Full-resolution level over the window w: occupancy closed over gaps of kClose cells (sparse

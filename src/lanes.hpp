@@ -99,11 +99,13 @@ inline Bytes onesWhere(ByteMask m) {
 inline Bytes nonZero(Bytes v) { return onesWhere(v != Bytes{}); }
 /// 1 in each lane where v's is x, else 0.
 inline Bytes onesWhereEqual(Bytes v, std::uint8_t x) { return onesWhere(v == x); }
-inline bool anyLane(Bytes v) {
-  std::uint64_t a, b;
-  std::memcpy(&a, &v, 8);
-  std::memcpy(&b, reinterpret_cast<const char*>(&v) + 8, 8);
-  return (a | b) != 0;
+/// Whether any lane of a 16-byte vector (Bytes, WideLanes, a comparison's mask) is not zero.
+template <class V>
+inline bool anyLane(V v) {
+  static_assert(sizeof(V) == 16);
+  std::uint64_t half[2];
+  std::memcpy(half, &v, sizeof half);
+  return (half[0] | half[1]) != 0;
 }
 inline WideLanes widen(const std::uint8_t* p) {
   HalfBytes v;
