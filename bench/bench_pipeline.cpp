@@ -32,7 +32,8 @@ struct Input {
   int width = 0, height = 0;
   std::array<float, 3> up = {0, -1, 0};
   float max_range = 0.0f;  // grid.max_range when set [m]
-  [[nodiscard]] CloudView view() const { return {points, width, height}; }
+  std::vector<std::uint16_t> rings;  // a LiDAR driver's ring field, when the input has one
+  [[nodiscard]] CloudView view() const { return {points, width, height, rings}; }
 };
 
 Input fromSample(const sim::Sample& s, std::array<float, 3> up) {
@@ -66,10 +67,17 @@ const std::map<std::string, Input>& inputs() {
       scene.people.push_back({});
       scene.people.back().position = {4.0f, 1.0f};
       scene.boxes.push_back({Eigen::Vector3f(3.0f, -2.0f, 0.3f), Eigen::Vector3f(0.6f, 0.6f, 0.6f), 0.3f});
+      const sim::Rendering scan = sim::renderLidar(scene, model, mount, 1);
       Input in;
-      in.points = sim::renderLidar(scene, model, mount, 1).points;
+      in.points = scan.points;
       in.up = {0, 0, 1};
       m["lidar_" + std::to_string(beams)] = in;
+      // The same scan with the ring field a Velodyne or Ouster driver sends, so that the scan
+      // sorter takes each return's beam from it instead of binning elevations.
+      if (beams == 128) {
+        in.rings = scan.rings;
+        m["lidar_128_rings"] = in;
+      }
     }
     // Growth with the number of points: the VGA scene sampled 1, 2, 4 and 8 times as densely
     // (each copy of a point moved by up to 1 mm), so the scene and its grid stay the same.

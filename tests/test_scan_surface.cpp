@@ -282,3 +282,35 @@ TEST(FillScanSurface, RestoresTheFootprintOfAFarPersonSeenByA64BeamLidar) {
   config.scan.fill_surface = false;
   EXPECT_TRUE(Detector(config).detect(cloud).casualties.empty());
 }
+
+TEST(OrganizeScan, TheRenderersRingFieldGivesTheImageTheElevationsGive) {
+  // A simulated 16-beam scan whose model lists its beams out of elevation order (-15, -5, 5,
+  // 15, -7, 3, ... deg, as a sensor's firing order interleaves them): the renderer numbers them
+  // by elevation, as a driver's ring field does, so the image from the ring field is the image
+  // the elevations give (an oracle that knows nothing of the numbers), return for return.
+  sim::LidarModel model = sim::LidarModel::vlp16();
+  model.elevations_deg.clear();
+  for (int k = 0; k < 16; ++k) model.elevations_deg.push_back(-15.0f + 2.0f * static_cast<float>(k * 5 % 16));
+  sim::Scene scene;
+  scene.people.push_back({});
+  scene.people.back().position = {4.0f, 1.0f};
+  scene.boxes.push_back({Eigen::Vector3f(3.0f, -2.0f, 0.3f), Eigen::Vector3f(0.6f, 0.6f, 0.6f), 0.3f});
+  sim::Mount mount;
+  mount.height = 0.8f, mount.pitch_deg = 0.0f;
+  const sim::Rendering scan = sim::renderLidar(scene, model, mount, 2);
+  ASSERT_EQ(scan.rings.size(), scan.points.size());
+  CloudView with_rings{scan.points};
+  with_rings.rings = scan.rings;
+  const ScanImage by_field = organizeScan(with_rings);
+  const ScanImage by_elevation = organizeScan(CloudView{scan.points});
+  ASSERT_EQ(by_elevation.rings, 8);  // the beams below the horizon (no ceiling: those above see nothing)
+  ASSERT_EQ(by_field.rings, by_elevation.rings);
+  ASSERT_EQ(by_field.columns, by_elevation.columns);
+  EXPECT_EQ(by_field.index, by_elevation.index);
+  // Ring 0 is the lowest beam: its returns are the nearest floor.
+  const auto at = positions(by_field, scan.points.size());
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const float el = std::atan2(scan.points[i].z(), scan.points[i].head<2>().norm()) / kDeg;
+    ASSERT_NEAR(el, -15.0f + 2.0f * at[i].first, 0.5f) << "return " << i;
+  }
+}

@@ -270,7 +270,13 @@ Rendering renderLidar(const Scene& scene, const LidarModel& lidar, const Mount& 
   const Eigen::Vector3f origin = out.T_world_sensor.translation();
   detail::Rng rng(seed);
   const int steps = static_cast<int>(std::lround(360.0f / lidar.azimuth_step_deg));
-  for (const float elevation : lidar.elevations_deg)
+  // Beam b's ring number: its rank by elevation (the model may list its beams in any order).
+  const std::vector<float>& el_deg = lidar.elevations_deg;
+  for (std::size_t b = 0; b < el_deg.size(); ++b) {
+    std::size_t below = 0;  // beams lower, or as low and listed first
+    for (std::size_t o = 0; o < el_deg.size(); ++o) below += el_deg[o] < el_deg[b] || (el_deg[o] == el_deg[b] && o < b);
+    const auto ring = static_cast<std::uint16_t>(below);
+    const float elevation = el_deg[b];
     for (int k = 0; k < steps; ++k) {
       const float az = k * lidar.azimuth_step_deg * kDeg, el = elevation * kDeg;
       const Eigen::Vector3f dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
@@ -282,7 +288,9 @@ Rendering renderLidar(const Scene& scene, const LidarModel& lidar, const Mount& 
       if (r < lidar.min_range || r > lidar.max_range) continue;
       out.points.push_back(r * dir);
       out.hit_person.push_back(who);
+      out.rings.push_back(ring);
     }
+  }
   return out;
 }
 

@@ -92,6 +92,9 @@ struct Rendering {
   int width = 0, height = 0;    ///< organized size; 0 for LiDAR
   Eigen::Isometry3f T_world_sensor = Eigen::Isometry3f::Identity();
   std::vector<int> hit_person;  ///< per point: index of the person it hit, -1 otherwise
+  /// Per point of a LiDAR rendering, its beam numbered from the lowest elevation up, as a
+  /// Velodyne or Ouster driver's `ring` field numbers them; empty for a camera.
+  std::vector<std::uint16_t> rings;
 };
 
 [[nodiscard]] Eigen::Isometry3f cameraPose(const Mount& mount);  ///< optical frame in world
