@@ -190,7 +190,10 @@ LoadedCloud loadCloud(const std::string& path, const std::optional<Intrinsics>& 
   return cloud;
 }
 
-void savePcd(const std::string& path, const std::vector<Point3f>& points, int width, int height) {
+void savePcd(const std::string& path, const std::vector<Point3f>& points, int width, int height,
+             const std::vector<std::uint16_t>& rings) {
+  if (!rings.empty() && rings.size() != points.size())
+    throw fail(fmt::format("{}: {} ring numbers for {} points", path, rings.size(), points.size()));
   pcl::PointCloud<pcl::PointXYZ> cloud;
   cloud.resize(points.size());
   for (std::size_t i = 0; i < points.size(); ++i)
@@ -199,8 +202,32 @@ void savePcd(const std::string& path, const std::vector<Point3f>& points, int wi
   cloud.width = organized ? static_cast<std::uint32_t>(width) : static_cast<std::uint32_t>(points.size());
   cloud.height = organized ? static_cast<std::uint32_t>(height) : 1;
   cloud.is_dense = false;
-  if (pcl::io::savePCDFileBinaryCompressed(path, cloud) != 0)
-    throw fail(fmt::format("{}: cannot write PCD", path));
+  int status = 0;
+  if (rings.empty()) {
+    status = pcl::io::savePCDFileBinaryCompressed(path, cloud);
+  } else {
+    // x y z and the ring field packed point by point (14 bytes), as a blob: PCL has no stock
+    // point type with a ring.
+    pcl::PCLPointCloud2 blob;
+    blob.width = cloud.width, blob.height = cloud.height, blob.is_dense = false;
+    const auto field = [](const char* name, std::uint32_t offset, std::uint8_t type) {
+      pcl::PCLPointField f;
+      f.name = name, f.offset = offset, f.datatype = type, f.count = 1;
+      return f;
+    };
+    blob.fields = {field("x", 0, pcl::PCLPointField::FLOAT32), field("y", 4, pcl::PCLPointField::FLOAT32),
+                   field("z", 8, pcl::PCLPointField::FLOAT32), field("ring", 12, pcl::PCLPointField::UINT16)};
+    blob.point_step = 14;
+    blob.row_step = blob.point_step * blob.width;
+    blob.data.resize(static_cast<std::size_t>(blob.point_step) * points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      std::uint8_t* at = blob.data.data() + i * blob.point_step;
+      std::memcpy(at, &cloud[i].x, 3 * sizeof(float));
+      std::memcpy(at + 12, &rings[i], sizeof(std::uint16_t));
+    }
+    status = pcl::PCDWriter().writeBinaryCompressed(path, blob);
+  }
+  if (status != 0) throw fail(fmt::format("{}: cannot write PCD", path));
 }
 
 }  // namespace gppc::io

@@ -36,7 +36,9 @@ struct LoadedCloud {
 [[nodiscard]] LoadedCloud loadCloud(const std::string& path,
                                     const std::optional<Intrinsics>& intrinsics);
 
-/// Writes x y z as binary PCD (organized when width * height == points).
-void savePcd(const std::string& path, const std::vector<Point3f>& points, int width, int height);
+/// Writes x y z as binary PCD (organized when width * height == points), and with `rings` (one
+/// per point) a uint16 `ring` field after them, as a Velodyne or Ouster driver's clouds have.
+void savePcd(const std::string& path, const std::vector<Point3f>& points, int width, int height,
+             const std::vector<std::uint16_t>& rings = {});
 
 }  // namespace gppc::io

@@ -83,7 +83,8 @@ int runSim(const std::string& protocol, int count, std::uint64_t seed, const std
   for (int i = 0; i < n; ++i) {
     const sim::Sample s = sim::generateScene(protocol, i, seed, assets);
     const std::string stem = fmt::format("{}_{:05d}", protocol, i);
-    io::savePcd((fs::path(out) / (stem + ".pcd")).string(), s.cloud.points, s.cloud.width, s.cloud.height);
+    io::savePcd((fs::path(out) / (stem + ".pcd")).string(), s.cloud.points, s.cloud.width, s.cloud.height,
+                s.cloud.rings);
     std::ofstream((fs::path(out) / (stem + ".json")).string()) << io::truthJson(s.truth).dump(2) << "\n";
     progress(i + 1, n);
   }

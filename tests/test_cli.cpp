@@ -145,3 +145,19 @@ TEST(Cli, MakeHumanProtocolNeedsAReadableMesh) {
   EXPECT_NE(malformed.err.find("cli_bad.obj:2: a vertex needs three numbers"), std::string::npos) << malformed.err;
   EXPECT_FALSE(fs::exists(dir + "/makehuman_lidar_00000.pcd"));
 }
+
+TEST(Cli, SimulatedLidarScansCarryTheirRingField) {
+  // As a Velodyne or Ouster driver's clouds do; detect reads it back and sorts the scan by it.
+  const std::string dir = ::testing::TempDir() + "/cli_sim_lidar";
+  ASSERT_EQ(run("sim --protocol lidar --count 1 --seed 4 --out " + dir).status, 0);
+  std::ifstream pcd(dir + "/lidar_00000.pcd");
+  std::string line, fields;
+  while (std::getline(pcd, line) && line.rfind("DATA", 0) != 0)
+    if (line.rfind("FIELDS", 0) == 0) fields = line;
+  EXPECT_EQ(fields, "FIELDS x y z ring");
+  const CliRun r = run("detect --config " + std::string(GPPC_SOURCE_DIR) + "/config/lidar.yaml " + dir +
+                       "/lidar_00000.pcd");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err.find("no LiDAR rings"), std::string::npos) << r.err;  // the fill ran
+  EXPECT_TRUE(nlohmann::json::parse(r.out)["ground"]["found"].get<bool>());
+}

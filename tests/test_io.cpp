@@ -58,6 +58,21 @@ TEST(LoadCloud, ALidarDriversRingField) {
       << errorOf(tmp("rf.pcd"));
 }
 
+TEST(LoadCloud, ARingFieldWrittenWithTheScanReadsBack) {
+  // What `gppc sim` writes for a LiDAR scan: x y z and each return's beam.
+  std::vector<Point3f> pts;
+  std::vector<std::uint16_t> rings;
+  for (int i = 0; i < 50; ++i) pts.emplace_back(0.1f * i, -0.3f * i, 0.01f * i - 0.8f), rings.push_back(static_cast<std::uint16_t>((i * 7) % 128));
+  rings[3] = 65535;
+  io::savePcd(tmp("ring.pcd"), pts, 0, 0, rings);
+  const auto c = io::loadCloud(tmp("ring.pcd"), std::nullopt);
+  EXPECT_EQ(c.points, pts);
+  EXPECT_EQ(c.rings, rings);
+  EXPECT_EQ(c.width, 0);
+  rings.pop_back();  // one short
+  EXPECT_THROW(io::savePcd(tmp("ring2.pcd"), pts, 0, 0, rings), std::runtime_error);
+}
+
 TEST(LoadCloud, BinaryCompressedOrganizedRoundTrip) {
   std::vector<Point3f> pts;
   for (int i = 0; i < 12; ++i) pts.emplace_back(0.1f * i, 0.2f, 1.0f + i);
