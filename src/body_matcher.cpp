@@ -116,6 +116,8 @@ struct Rotated {
 constexpr float kNoHeight = 1e4f;
 
 using detail::absOf;
+using detail::broadcast;
+using detail::LaneMask;
 using detail::anyLane;
 using detail::Bytes;
 using detail::kByteLanes;
@@ -289,10 +291,11 @@ Scratch& scratch() {
 using detail::dilateBox;
 using detail::load8;
 
-std::vector<std::uint8_t> dilate(const std::vector<std::uint8_t>& in, int cols, int rows, int r) {
-  std::vector<std::uint8_t> out;
-  dilateBox(in, cols, rows, r, out);
-  return out;
+/// floor() of each lane as an integer, for |x| < 2^31 (detail::floorToLong's value: truncated,
+/// less one where that rounded up).
+LaneMask floorOfLanes(Lanes x) {
+  const LaneMask i = __builtin_convertvector(x, LaneMask);
+  return i + (__builtin_convertvector(i, Lanes) > x);  // a true comparison is -1
 }
 
 /// Template t rotated by theta, sampled on cells of size `cell` (nearest source cell). Its
@@ -301,9 +304,11 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   const float reach = 0.5f * std::hypot(t.cols, t.rows) * src_cell + kRingWidth + cell;
   const int R = static_cast<int>(std::ceil(reach / cell));
   const int side = 2 * R + 1;
-  std::vector<float> canvas(static_cast<std::size_t>(side) * side, 0.0f);
-  std::vector<std::uint8_t> body(canvas.size(), 0);
-  std::vector<std::uint8_t> slice(canvas.size(), 0);
+  // kLanes cells more: a row's last four cells may run past the last row (written as zeros).
+  const std::size_t canvas_cells = static_cast<std::size_t>(side) * side;
+  std::vector<float> canvas(canvas_cells + kLanes, 0.0f);
+  std::vector<std::uint8_t> body(canvas_cells + kLanes, 0);
+  std::vector<std::uint8_t> slice(canvas_cells + kLanes, 0);
   const float half_length = 0.5f * static_cast<float>(t.cols) * src_cell;
   const float c = std::cos(theta), s = std::sin(theta);
   // Along each row, only the offsets whose body-frame position can fall on the template: within
@@ -332,40 +337,79 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
     if (lo > hi) continue;
     const int first = std::max(-R, static_cast<int>(std::floor(lo)) - 1);
     const int last = std::min(R, static_cast<int>(std::ceil(hi)) + 1);
-    for (int dc = first; dc <= last; ++dc) {
+    // Four offsets at a time, each lane the scalar arithmetic in the same order (construction
+    // rotates 6,000 templates: this loop was a third of it).
+    const Lanes s_dr = broadcast(s * static_cast<float>(dr)), c_dr = broadcast(c * static_cast<float>(dr));
+    for (int dc = first; dc <= last; dc += kLanes) {
+      const Lanes d = broadcast(static_cast<float>(dc)) + Lanes{0.0f, 1.0f, 2.0f, 3.0f};  // exact
       // Body-frame position of the grid offset: R(-theta) * offset.
-      const float x = (c * dc + s * dr) * cell, y = (-s * dc + c * dr) * cell;
-      // floorToLong is std::floor inline (a libm call without SSE4.1).
-      const int sc = static_cast<int>(detail::floorToLong(x / src_cell + 0.5f)) + t.cols / 2;
-      const int sr = static_cast<int>(detail::floorToLong(y / src_cell + 0.5f)) + t.rows / 2;
-      if (sc < 0 || sr < 0 || sc >= t.cols || sr >= t.rows) continue;
-      const std::size_t i = static_cast<std::size_t>(dr + R) * side + (dc + R);
-      canvas[i] = t.height[static_cast<std::size_t>(sr) * t.cols + sc];
-      body[i] = canvas[i] > 0.0f;
-      if (body[i]) span.lo_c = std::min(span.lo_c, dc), span.hi_c = std::max(span.hi_c, dc),
-                   span.lo_r = std::min(span.lo_r, dr), span.hi_r = std::max(span.hi_r, dr);
-      // Templates lie along their columns (the stature axis).
-      slice[i] = static_cast<std::uint8_t>(
-          std::clamp(static_cast<int>((x + half_length) / kSliceLength), 0, kMaxSlices - 1));
+      const Lanes x = (broadcast(c) * d + s_dr) * cell, y = (broadcast(-s) * d + c_dr) * cell;
+      const LaneMask sc = floorOfLanes(x / src_cell + 0.5f) + t.cols / 2;
+      const LaneMask sr = floorOfLanes(y / src_cell + 0.5f) + t.rows / 2;
+      // Offsets within the row's interval whose source cell is on the template; the others
+      // keep their zeros (each offset is visited once, rows in order, so a lane past the row's
+      // end writes a zero that its own row overwrites if it visits it).
+      const LaneMask on = (sc >= 0) & (sr >= 0) & (sc < t.cols) & (sr < t.rows) & (LaneMask{0, 1, 2, 3} <= last - dc);
+      if (detail::laneBits(on) == 0) continue;
+      const LaneMask from = on ? sr * t.cols + sc : LaneMask{};
+      const Lanes h = Lanes{t.height[static_cast<std::size_t>(from[0])], t.height[static_cast<std::size_t>(from[1])],
+                            t.height[static_cast<std::size_t>(from[2])], t.height[static_cast<std::size_t>(from[3])]};
+      const Lanes height = on ? h : Lanes{};
+      // Templates lie along their columns (the stature axis): the slice, truncated, clamped.
+      const LaneMask along = __builtin_convertvector((x + half_length) / kSliceLength, LaneMask);
+      const LaneMask slice_of = on ? (along < 0 ? LaneMask{} : along > kMaxSlices - 1 ? LaneMask{} + (kMaxSlices - 1) : along)
+                                   : LaneMask{};
+      const std::size_t i = static_cast<std::size_t>(dr + R) * side + static_cast<std::size_t>(dc + R);
+      std::memcpy(canvas.data() + i, &height, sizeof height);
+      const LaneMask is_body = height > 0.0f;
+      using Bytes4 = std::uint8_t __attribute__((vector_size(4)));
+      const Bytes4 body_bytes = __builtin_convertvector(-is_body, Bytes4), slice_bytes = __builtin_convertvector(slice_of, Bytes4);
+      std::memcpy(body.data() + i, &body_bytes, sizeof body_bytes);
+      std::memcpy(slice.data() + i, &slice_bytes, sizeof slice_bytes);
+      if (const int bits = detail::laneBits(is_body))
+        span.lo_c = std::min(span.lo_c, dc + __builtin_ctz(static_cast<unsigned>(bits))),
+        span.hi_c = std::max(span.hi_c, dc + 31 - __builtin_clz(static_cast<unsigned>(bits))),
+        span.lo_r = std::min(span.lo_r, dr), span.hi_r = std::max(span.hi_r, dr);
     }
   }
+  body.resize(canvas_cells);
   const int ring = std::max(1, static_cast<int>(std::lround(kRingWidth / cell)));
-  const auto near = dilate(body, side, side, ring);
   span = {std::max(-R, span.lo_c - ring), std::min(R, span.hi_c + ring), std::max(-R, span.lo_r - ring),
           std::min(R, span.hi_r + ring)};
+  // The body dilated by the ring, over the body's box grown by it (the rest of the canvas, all
+  // zeros, is never read): the canvas's square is up to five times the box.
+  std::vector<std::uint8_t> near(canvas_cells, 0);
+  if (span.lo_c <= span.hi_c && span.lo_r <= span.hi_r) {
+    const int w = span.hi_c - span.lo_c + 1, h = span.hi_r - span.lo_r + 1;
+    const auto at = [&](int dc, int dr) { return static_cast<std::size_t>(dr + R) * side + static_cast<std::size_t>(dc + R); };
+    std::vector<std::uint8_t> box(static_cast<std::size_t>(w) * h), grown;
+    for (int r = 0; r < h; ++r) std::memcpy(box.data() + static_cast<std::size_t>(r) * w, body.data() + at(span.lo_c, span.lo_r + r), w);
+    dilateBox(box, w, h, ring, grown);
+    for (int r = 0; r < h; ++r) std::memcpy(near.data() + at(span.lo_c, span.lo_r + r), grown.data() + static_cast<std::size_t>(r) * w, w);
+  }
   Rotated out;
   out.slice_min_cells = std::max(2, static_cast<int>(std::lround(kSliceMinArea / (cell * cell))));
-  // The runs of the cells where `is` holds, row by row, each row's from left to right.
-  const auto runsOf = [&](const auto& is) {
+  // The runs of the cells where `is` (a canvas of 0s and 1s) is 1, row by row, each row's from
+  // left to right; eight cells without one are passed over at once.
+  const auto runsOf = [&](const std::vector<std::uint8_t>& is) {
     std::vector<Run> runs;
-    for (int dr = span.lo_r; dr <= span.hi_r; ++dr)
-      for (int dc = span.lo_c; dc <= span.hi_c; ++dc) {
-        const auto index = [&](int at) { return static_cast<std::ptrdiff_t>(dr + R) * side + (at + R); };
-        if (!is(index(dc))) continue;
+    for (int dr = span.lo_r; dr <= span.hi_r; ++dr) {
+      const std::uint8_t* row = is.data() + static_cast<std::ptrdiff_t>(dr + R) * side + R;  // row[dc]
+      for (int dc = span.lo_c; dc <= span.hi_c;) {
+        if (dc + 8 <= span.hi_c + 1 && load8(row + dc) == 0) {
+          dc += 8;
+          continue;
+        }
+        if (!row[dc]) {
+          ++dc;
+          continue;
+        }
         const int from = dc;
-        while (dc <= span.hi_c && is(index(dc))) ++dc;
+        while (dc + 8 <= span.hi_c + 1 && load8(row + dc) == 0x0101010101010101ull) dc += 8;
+        while (dc <= span.hi_c && row[dc]) ++dc;
         runs.push_back({static_cast<std::int16_t>(from), static_cast<std::int16_t>(dr), static_cast<std::int16_t>(dc - from)});
       }
+    }
     return runs;
   };
   // The runs, every kScreenRows-th row first (the screening sample, spread over the whole body at
@@ -392,9 +436,16 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   };
   // The body's runs also serve the cap bound, and with the hull's (body and ring) the ring's
   // count: its occupied cells are the hull's less the body's (the ring is the hull less the body).
-  out.runs = runsOf([&body](std::ptrdiff_t i) { return body[i] != 0; });
-  out.hull_runs = runsOf([&near](std::ptrdiff_t i) { return near[i] != 0; });
+  out.runs = runsOf(body);
+  out.hull_runs = runsOf(near);
+  std::vector<std::uint8_t> ring_cells(canvas_cells);  // the ring: near the body, not on it
+  for (std::size_t i = 0; i < canvas_cells; ++i) ring_cells[i] = near[i] & (body[i] ^ 1);
   std::size_t cells = 0, unused = 0;
+  std::size_t wide_lanes = 0, lanes = 0;  // the blocks' cells, used or not
+  for (const Run& r : out.runs)
+    wide_lanes += (static_cast<std::size_t>(r.length) + kWideLanes - 1) / kWideLanes * kWideLanes,
+    lanes += (static_cast<std::size_t>(r.length) + kLanes - 1) / kLanes * kLanes;
+  out.wide_h.reserve(wide_lanes), out.h.reserve(lanes), out.slice.reserve(lanes);
   blocksOf(out.runs, kWideLanes, out.wide, out.wide_screen_blocks, out.cells,
            [&](std::ptrdiff_t i) { out.wide_h.push_back(i < 0 ? 0 : heightUnits(canvas[i])); });
   blocksOf(out.runs, kLanes, out.body, unused, cells, [&](std::ptrdiff_t i) {
@@ -403,7 +454,7 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
     if (i >= 0) out.slices = std::max(out.slices, slice[i] + 1);
   });
   // The ring is counted whole once a placement passes the screen: no sample of it.
-  blocksOf(runsOf([&](std::ptrdiff_t i) { return near[i] != 0 && !body[i]; }), kWideLanes, out.wide_ring, unused,
+  blocksOf(runsOf(ring_cells), kWideLanes, out.wide_ring, unused,
            cells, [](std::ptrdiff_t) {});
   const int highest = out.wide_h.empty() ? 0 : *std::max_element(out.wide_h.begin(), out.wide_h.end());
   for (std::size_t k = kCapHeights.size(); k-- > 0;)
