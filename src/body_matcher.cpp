@@ -347,8 +347,9 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
       const LaneMask sc = floorOfLanes(x / src_cell + 0.5f) + t.cols / 2;
       const LaneMask sr = floorOfLanes(y / src_cell + 0.5f) + t.rows / 2;
       // Offsets within the row's interval whose source cell is on the template; the others
-      // keep their zeros (each offset is visited once, rows in order, so a lane past the row's
-      // end writes a zero that its own row overwrites if it visits it).
+      // are written as zeros, which they are. A lane past the row's last offset lands on a cell
+      // of this row that is not visited, or past the canvas row's end on one of the next row,
+      // which is visited (and written) later if at all: rows go in order, each offset once.
       const LaneMask on = (sc >= 0) & (sr >= 0) & (sc < t.cols) & (sr < t.rows) & (LaneMask{0, 1, 2, 3} <= last - dc);
       if (detail::laneBits(on) == 0) continue;
       const LaneMask from = on ? sr * t.cols + sc : LaneMask{};
@@ -376,8 +377,9 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   const int ring = std::max(1, static_cast<int>(std::lround(kRingWidth / cell)));
   span = {std::max(-R, span.lo_c - ring), std::min(R, span.hi_c + ring), std::max(-R, span.lo_r - ring),
           std::min(R, span.hi_r + ring)};
-  // The body dilated by the ring, over the body's box grown by it (the rest of the canvas, all
-  // zeros, is never read): the canvas's square is up to five times the box.
+  // The body dilated by the ring, over the body's box grown by it: the rest of the canvas, all
+  // zeros, is never read, and the canvas's square, which holds the template at any rotation, is
+  // larger than the box.
   std::vector<std::uint8_t> near(canvas_cells, 0);
   if (span.lo_c <= span.hi_c && span.lo_r <= span.hi_r) {
     const int w = span.hi_c - span.lo_c + 1, h = span.hi_r - span.lo_r + 1;
