@@ -194,22 +194,22 @@ void savePcd(const std::string& path, const std::vector<Point3f>& points, int wi
              const std::vector<std::uint16_t>& rings) {
   if (!rings.empty() && rings.size() != points.size())
     throw fail(fmt::format("{}: {} ring numbers for {} points", path, rings.size(), points.size()));
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  cloud.resize(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i)
-    cloud[i] = pcl::PointXYZ(points[i].x(), points[i].y(), points[i].z());
   const bool organized = width > 0 && height > 1 && static_cast<std::size_t>(width) * height == points.size();
-  cloud.width = organized ? static_cast<std::uint32_t>(width) : static_cast<std::uint32_t>(points.size());
-  cloud.height = organized ? static_cast<std::uint32_t>(height) : 1;
-  cloud.is_dense = false;
+  const auto cols = organized ? static_cast<std::uint32_t>(width) : static_cast<std::uint32_t>(points.size());
+  const std::uint32_t rows = organized ? static_cast<std::uint32_t>(height) : 1;
   int status = 0;
   if (rings.empty()) {
+    pcl::PointCloud<pcl::PointXYZ> cloud;
+    cloud.resize(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i)
+      cloud[i] = pcl::PointXYZ(points[i].x(), points[i].y(), points[i].z());
+    cloud.width = cols, cloud.height = rows, cloud.is_dense = false;
     status = pcl::io::savePCDFileBinaryCompressed(path, cloud);
   } else {
     // x y z and the ring field packed point by point (14 bytes), as a blob: PCL has no stock
     // point type with a ring.
     pcl::PCLPointCloud2 blob;
-    blob.width = cloud.width, blob.height = cloud.height, blob.is_dense = false;
+    blob.width = cols, blob.height = rows, blob.is_dense = false;
     const auto field = [](const char* name, std::uint32_t offset, std::uint8_t type) {
       pcl::PCLPointField f;
       f.name = name, f.offset = offset, f.datatype = type, f.count = 1;
@@ -222,7 +222,7 @@ void savePcd(const std::string& path, const std::vector<Point3f>& points, int wi
     blob.data.resize(static_cast<std::size_t>(blob.point_step) * points.size());
     for (std::size_t i = 0; i < points.size(); ++i) {
       std::uint8_t* at = blob.data.data() + i * blob.point_step;
-      std::memcpy(at, &cloud[i].x, 3 * sizeof(float));
+      std::memcpy(at, points[i].data(), 3 * sizeof(float));
       std::memcpy(at + 12, &rings[i], sizeof(std::uint16_t));
     }
     status = pcl::PCDWriter().writeBinaryCompressed(path, blob);

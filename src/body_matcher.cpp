@@ -373,7 +373,6 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
         span.lo_r = std::min(span.lo_r, dr), span.hi_r = std::max(span.hi_r, dr);
     }
   }
-  body.resize(canvas_cells);
   const int ring = std::max(1, static_cast<int>(std::lround(kRingWidth / cell)));
   span = {std::max(-R, span.lo_c - ring), std::min(R, span.hi_c + ring), std::max(-R, span.lo_r - ring),
           std::min(R, span.hi_r + ring)};
