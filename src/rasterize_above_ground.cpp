@@ -56,7 +56,11 @@ struct Classified {
   const Lanes qx = x - c.ox, qy = y - c.oy, qz = z - c.oz;                 // GroundFrame::toPlane
   r.u = c.ux * qx + (c.uy * qy + c.uz * qz);
   r.v = c.vx * qx + (c.vy * qy + c.vz * qz);
-  const LaneMask kept = finiteLanes(x, y, z) & ~(r.h < -band) & ~(r.u * r.u + r.v * r.v > c.max_range2);
+  // Ordered comparisons are false on NaN, so a point with a NaN coordinate fails both (its h is
+  // NaN), and one with an infinite coordinate fails the range (its u^2 + v^2 is inf or NaN, and
+  // max_range2 is finite): no separate test of finiteness, and a finite point's tests are the
+  // complements of the scalar code's.
+  const LaneMask kept = (r.h >= -band) & (r.u * r.u + r.v * r.v <= c.max_range2);
   r.floor = kept & (r.h < band);
   r.above = kept & ~(r.h < band) & ~(r.h < c.min_h) & (r.h <= c.max_h);
   return r;

@@ -238,8 +238,9 @@ TEST(RasterizeAboveGround, IsProjectionThenGridOnEveryKindOfPoint) {
   EXPECT_GT(r.grid.origin_u + r.grid.cols * r.grid.cell_size, 4.5f);  // the last point's cell
   EXPECT_GT(r.ground_inliers, 30);
   // A plane whose normal is exactly an axis: the frame's other two axes have a zero in that
-  // coordinate, so a point at y = -inf has NaN plane coordinates and height -inf, and only the
-  // test for finite coordinates keeps it from the floor (with a band that grows with range).
+  // coordinate, so a point at y = -inf has NaN plane coordinates and height -inf: its height
+  // passes the floor's test (with a band that grows with range), and only the range test, false
+  // on NaN, keeps it out.
   expectSameAsTwoStages(cloud, Plane{Eigen::Vector3f::UnitY(), 1.1f}, c);
   // Below the floor only: no cells, as buildGridMap gives for an empty projection.
   const std::vector<Point3f> under = {f.toSensor(Eigen::Vector2f(1, 1), -0.5f)};
