@@ -127,8 +127,13 @@ std::pair<CellBounds, int> pass(const CloudView& cloud, const Coefficients& c, f
     }
     const Lanes col = (kept ? p.u : Lanes{}) * inv, row = (kept ? p.v : Lanes{}) * inv;
     if constexpr (kBounds) {
-      lo_c = minOf(lo_c, kept ? col : none_lo), hi_c = maxOf(hi_c, kept ? col : none_hi);
-      lo_r = minOf(lo_r, kept ? row : none_lo), hi_r = maxOf(hi_r, kept ? row : none_hi);
+      // A dropped lane as all ones, a NaN, which minOf and maxOf pass over (their comparison is
+      // false on it, and they keep the bound).
+      const LaneMask dropped = ~kept;
+      const Lanes kept_col = reinterpret_cast<Lanes>(reinterpret_cast<LaneMask>(col) | dropped);
+      const Lanes kept_row = reinterpret_cast<Lanes>(reinterpret_cast<LaneMask>(row) | dropped);
+      lo_c = minOf(lo_c, kept_col), hi_c = maxOf(hi_c, kept_col);
+      lo_r = minOf(lo_r, kept_row), hi_r = maxOf(hi_r, kept_row);
     }
     if constexpr (kMark) {
       const LaneMask at_col = kept ? __builtin_convertvector(floorOf(col), LaneMask) - col0 : LaneMask{};
