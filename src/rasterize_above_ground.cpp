@@ -106,8 +106,8 @@ struct Target {
 /// One pass over the cloud: the floor count, with kBounds the lattice cells of the floor and
 /// obstacle points, and with kMark their marks in the target: a floor point marks its cell
 /// seen, an obstacle its cell occupied and its height. The kept lanes' cells are inside the
-/// target (the caller sizes it); the others (NaN, far away) take cell (0, 0) unmarked, so that
-/// no lane converts a value an int cannot hold.
+/// target (the caller sizes it); the others (NaN, far away) take lattice cell (0, 0), so that
+/// no lane converts a value an int cannot hold, and mark nothing.
 template <bool kBounds, bool kMark>
 std::pair<CellBounds, int> pass(const CloudView& cloud, const Coefficients& c, float inv_cell,
                                 const Target& to) {
@@ -136,8 +136,8 @@ std::pair<CellBounds, int> pass(const CloudView& cloud, const Coefficients& c, f
       lo_r = minOf(lo_r, kept_row), hi_r = maxOf(hi_r, kept_row);
     }
     if constexpr (kMark) {
-      const LaneMask at_col = kept ? __builtin_convertvector(floorOf(col), LaneMask) - col0 : LaneMask{};
-      const LaneMask at_row = kept ? __builtin_convertvector(floorOf(row), LaneMask) - row0 : LaneMask{};
+      const LaneMask at_col = __builtin_convertvector(floorOf(col), LaneMask) - col0;
+      const LaneMask at_row = __builtin_convertvector(floorOf(row), LaneMask) - row0;
       const LaneMask cell = at_row * to.width + at_col;  // under 2^26 cells: no overflow
       const int floor_bits = laneBits(p.floor), above_bits = laneBits(p.above);
       for (int j = 0; j < kLanes; ++j) {
