@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "lanes.hpp"
+#include "plane_sides.hpp"
 #include "point_stats.hpp"
 #include "rng.hpp"
 #include "rounding.hpp"
@@ -341,8 +342,8 @@ GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& con
     double second_variance = 0.0;  // of the last pass's inliers
     for (int pass = 0; pass < 2; ++pass) {
       detail::Moments3 inliers(origin);
-      for (const auto& p : sample)
-        if (std::abs(plane.signedDistance(p)) < groundBand(config, p)) inliers.add(p);
+      detail::forEachPointWhere(sample, detail::HeightAndBand(plane, config), detail::kWithinBand,
+                                [&](std::size_t i) { inliers.add(sample[i]); });
       support = inliers.count();
       second_variance = 0.0;
       if (support < 3) continue;
@@ -356,13 +357,17 @@ GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& con
     // deviation at least 10 cm). A plane that only slices through a wall (or another steep
     // surface) at an admissible angle gathers a strip.
     const bool strip = !(std::sqrt(second_variance) >= 0.1);
-    std::erase_if(pool, [&](const Point3f& p) {
-      return std::abs(plane.signedDistance(p)) < 2.0f * groundBand(config, p);
-    });
+    // The pool without the points within two bands of the plane, in order (in place: the
+    // i-th point kept goes to a slot at most i).
+    std::size_t kept = 0;
+    detail::forEachPointWhere(pool, detail::HeightAndBand(plane, config), detail::kBeyondTwoBands,
+                              [&](std::size_t i) { pool[kept++] = pool[i]; });
+    pool.resize(kept);
     if (strip) continue;
     // The floor has nothing under it: count sample points clearly below this plane.
     int below = 0;
-    for (const auto& p : sample) below += plane.signedDistance(p) < -3.0f * groundBand(config, p);
+    detail::forEachPointWhere(sample, detail::HeightAndBand(plane, config), detail::kUnderThreeBands,
+                              [&](std::size_t) { ++below; });
     candidates.push_back({plane, static_cast<int>(support), below});
     // The next search runs on the points this plane does not explain (removed above).
   }

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "gppc/ground_plane.hpp"
+#include "plane_sides.hpp"
 #include "point_stats.hpp"
 
 using namespace gppc;
@@ -181,4 +182,56 @@ TEST(Moments3, OnePassSumsAgreeWithTheTwoPassScatter) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> a(scatter), b(scatter2);
   EXPECT_NEAR(a.eigenvalues()(0), b.eigenvalues()(0), 1e-6 * b.eigenvalues()(0));
   EXPECT_GT(std::abs(a.eigenvectors().col(0).dot(b.eigenvectors().col(0))), 1.0 - 1e-12);
+}
+
+// The ground stage tests its sample against each candidate plane four points at a time
+// (detail::forEachPointWhere); the oracle is the scalar test, Plane::signedDistance and
+// groundBand point by point. 20,003 points on the edges of the band, of the band doubled and of
+// three bands under the plane (each an edge reached to within a rounding or two), over a tilted
+// plane with a band that grows with range: the points visited must be the scalar test's, in
+// order. A lane that summed the dot product in another order than Eigen's would visit others.
+TEST(PlaneSides, FourAtATimeKeepTheScalarTestsPoints) {
+  const Plane plane{Eigen::Vector3f(0.05f, -0.93f, -0.36f).normalized(), 1.05f};
+  GroundConfig config;
+  config.distance_threshold = 0.02f;
+  config.noise_growth = 0.002f;
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<float> xz(-6.0f, 6.0f);
+  std::uniform_int_distribution<int> edge(0, 3);
+  std::uniform_real_distribution<float> nudge(-2e-6f, 2e-6f);
+  std::vector<Point3f> pts;
+  for (int i = 0; i < 20003; ++i) {
+    // A point on the plane, then moved along the normal to the edge chosen (or anywhere).
+    Point3f p(xz(rng), 0.0f, xz(rng));
+    p.y() = -(plane.offset + plane.normal.x() * p.x() + plane.normal.z() * p.z()) / plane.normal.y();
+    // The edge k bands off: h = k band(p + h n), solved by iterating (the band's slope is
+    // small), then nudged by a few parts in a million.
+    const float edges[] = {1.0f, -1.0f, 2.0f, -3.0f}, k = edges[edge(rng)];
+    float h = 0.0f;
+    for (int it = 0; it < 8; ++it) h = k * groundBand(config, p + plane.normal * h);
+    pts.push_back(p + plane.normal * (h * (1.0f + nudge(rng))));
+  }
+  const auto visited = [&](auto test) {
+    std::vector<std::size_t> out;
+    detail::forEachPointWhere(pts, detail::HeightAndBand(plane, config), test, [&](std::size_t i) { out.push_back(i); });
+    return out;
+  };
+  const auto scalar = [&](auto keep) {
+    std::vector<std::size_t> out;
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      if (keep(plane.signedDistance(pts[i]), groundBand(config, pts[i]))) out.push_back(i);
+    return out;
+  };
+  const auto within = visited(detail::kWithinBand);
+  const auto beyond = visited(detail::kBeyondTwoBands);
+  const auto under = visited(detail::kUnderThreeBands);
+  EXPECT_EQ(within, scalar([](float h, float b) { return std::abs(h) < b; }));
+  EXPECT_EQ(beyond, scalar([](float h, float b) { return !(std::abs(h) < 2.0f * b); }));
+  EXPECT_EQ(under, scalar([](float h, float b) { return h < -3.0f * b; }));
+  // The edges are close calls: about half of the points on each edge fall on either side.
+  EXPECT_GT(within.size(), 3000u);
+  EXPECT_LT(within.size(), 7000u);
+  EXPECT_GT(beyond.size(), 3000u + 2500u);  // the band doubled's near-edge half, and the points 3 bands under
+  EXPECT_GT(under.size(), 1500u);
+  EXPECT_LT(under.size(), 3500u);
 }

@@ -1,0 +1,62 @@
+// Which points of a set lie within, beyond or under a plane's ground band, four at a time: the
+// ground stage's refits and its count of points under a candidate floor test every point of its
+// 20,000-point sample against each candidate plane.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <limits>
+#include <span>
+
+#include "gppc/ground_plane.hpp"
+#include "lanes.hpp"
+
+namespace gppc::detail {
+
+/// A point's height over the plane and its ground band, four points at a time: each lane is
+/// Plane::signedDistance and groundBand operation for operation (Eigen 3.4 sums a 3-vector's
+/// dot product as a0 b0 + (a1 b1 + a2 b2)), so the lanes are the scalar values to the bit and
+/// every test below keeps the points the scalar test keeps.
+struct HeightAndBand {
+  Lanes nx, ny, nz, d, threshold, growth;
+  HeightAndBand(const Plane& plane, const GroundConfig& config)
+      : nx(broadcast(plane.normal.x())), ny(broadcast(plane.normal.y())),
+        nz(broadcast(plane.normal.z())), d(broadcast(plane.offset)),
+        threshold(broadcast(config.distance_threshold)),
+        growth(broadcast(config.noise_growth)) {}
+};
+
+/// Calls visit(i) for each point i, in order, for which keep(h, band) is true in its lane (h its
+/// signed distance to the plane, band its ground band). The last block is padded with NaN
+/// points, whose lanes are never visited.
+template <class Keep, class Visit>
+void forEachPointWhere(std::span<const Point3f> points, const HeightAndBand& c, Keep keep, Visit visit) {
+  static_assert(sizeof(Point3f) == 3 * sizeof(float));
+  const std::size_t n = points.size();
+  const auto test = [&](const float* xyz, std::size_t first, std::size_t count) {
+    Lanes x, y, z;
+    loadPoints(xyz, x, y, z);
+    const Lanes h = (c.nx * x + (c.ny * y + c.nz * z)) + c.d;
+    const Lanes band = c.threshold + c.growth * (x * x + (y * y + z * z));
+    const int bits = laneBits(keep(h, band));
+    for (std::size_t j = 0; j < count; ++j)
+      if (bits >> j & 1) visit(first + j);
+  };
+  const float* xyz = n ? points.data()->data() : nullptr;
+  std::size_t k = 0;
+  for (; k + kLanes <= n; k += kLanes) test(xyz + 3 * k, k, kLanes);
+  if (k == n) return;
+  std::array<float, 3 * kLanes> tail;
+  tail.fill(std::numeric_limits<float>::quiet_NaN());
+  std::copy(xyz + 3 * k, xyz + 3 * n, tail.begin());
+  test(tail.data(), k, n - k);
+}
+
+// The tests, as forEachPointWhere takes them: |h| < band (an inlier of the plane), not |h| <
+// 2 band (beyond the band doubled), h < -3 band (clearly under the plane).
+inline const auto kWithinBand = [](Lanes h, Lanes band) { return absOf(h) < band; };
+inline const auto kBeyondTwoBands = [](Lanes h, Lanes band) { return ~(absOf(h) < 2.0f * band); };
+inline const auto kUnderThreeBands = [](Lanes h, Lanes band) { return h < -3.0f * band; };
+
+}  // namespace gppc::detail
