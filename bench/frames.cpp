@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <optional>
 #include <string>
 
 #include "gppc/detector.hpp"
@@ -19,14 +20,13 @@ int main(int argc, char** argv) {
   const std::string name = argc > 1 ? argv[1] : "";
   if (name.empty() || name == "--list" || name == "-h" || name == "--help") {
     std::printf("usage: bench_frames INPUT [FRAMES]\ninputs:");
-    for (const auto& [input, unused] : bench::inputs()) std::printf(" %s", input.c_str());
+    for (const std::string& input : bench::inputNames()) std::printf(" %s", input.c_str());
     std::printf("\n");
     return name.empty() ? 2 : 0;
   }
   try {
-    const auto& all = bench::inputs();
-    const auto it = all.find(name);
-    if (it == all.end()) {
+    const std::optional<bench::Input> made = bench::makeInput(name);
+    if (!made) {
       std::fprintf(stderr, "bench_frames: no input named %s (bench_frames --list)\n", name.c_str());
       return 2;
     }
@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "bench_frames: FRAMES must be a positive number, not %s\n", argv[2]);
       return 2;
     }
-    const bench::Input& in = it->second;
+    const bench::Input& in = *made;
     const Detector detector(bench::configFor(in));
     StageTimes least{1e300, 1e300, 1e300, 1e300, 1e300};
     std::size_t found = 0;

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,7 +25,13 @@ struct Input {
   [[nodiscard]] CloudView view() const { return {points, width, height, rings}; }
 };
 
-/// Inputs by name, made once (the real VGA frames only when ../shared/data is there).
+/// The inputs' names, sorted (the real VGA frames only when ../shared/data is there).
+std::vector<std::string> inputNames();
+
+/// The input of that name, made afresh; none for a name inputNames() does not give.
+std::optional<Input> makeInput(const std::string& name);
+
+/// Every input by name, made once.
 const std::map<std::string, Input>& inputs();
 
 /// The LiDAR preset, its bank from the source tree's data/.
