@@ -289,14 +289,8 @@ Scratch& scratch() {
 }
 
 using detail::dilateBox;
+using detail::floorOfLanes;
 using detail::load8;
-
-/// floor() of each lane as an integer, for |x| < 2^31 (detail::floorToLong's value: truncated,
-/// less one where that rounded up).
-LaneMask floorOfLanes(Lanes x) {
-  const LaneMask i = __builtin_convertvector(x, LaneMask);
-  return i + (__builtin_convertvector(i, Lanes) > x);  // a true comparison is -1
-}
 
 /// Template t rotated by theta, sampled on cells of size `cell` (nearest source cell). Its
 /// ring: the cells within kRingWidth (a square neighbourhood) of the body that are not body.

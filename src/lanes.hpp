@@ -3,8 +3,12 @@
 // classifies and rasterizes points four at a time with it.
 #pragma once
 
+#include <algorithm>
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -30,6 +34,12 @@ inline Lanes positivePart(Lanes v) {
 inline Lanes absOf(Lanes v) { return v < Lanes{} ? -v : v; }
 inline Lanes minOf(Lanes a, Lanes b) { return b < a ? b : a; }  // std::min's choice, minps
 inline Lanes maxOf(Lanes a, Lanes b) { return a < b ? b : a; }  // std::max's choice, maxps
+/// floor(x) of each lane as an integer, for |x| < 2^31 (std::floor's value: truncated toward
+/// zero, less one where that is above x).
+inline LaneMask floorOfLanes(Lanes x) {
+  const LaneMask i = __builtin_convertvector(x, LaneMask);
+  return i + (__builtin_convertvector(i, Lanes) > x);  // a true comparison is -1
+}
 /// Bit j set where lane j of a comparison's result is true.
 inline int laneBits(LaneMask m) {
 #if defined(__SSE2__)
@@ -49,6 +59,24 @@ inline void loadPoints(const float* xyz, Lanes& x, Lanes& y, Lanes& z) {
   y = __builtin_shuffle(__builtin_shuffle(a, b, LaneMask{1, 1, 4, 4}),
                         __builtin_shuffle(b, c, LaneMask{3, 3, 6, 6}), LaneMask{0, 2, 4, 6});
   z = __builtin_shuffle(__builtin_shuffle(a, b, LaneMask{2, 2, 5, 5}), c, LaneMask{0, 2, 4, 7});
+}
+/// Calls visit(x, y, z, first) for every four of the n packed points at `xyz` (x y z each), in
+/// order, `first` the index of the block's first point; the last block is padded with NaN
+/// points, which no ordered comparison keeps.
+template <class Visit>
+void forEachFourPoints(const float* xyz, std::size_t n, Visit&& visit) {
+  std::size_t k = 0;
+  Lanes x, y, z;
+  for (; k + kLanes <= n; k += kLanes) {
+    loadPoints(xyz + 3 * k, x, y, z);
+    visit(x, y, z, k);
+  }
+  if (k == n) return;
+  std::array<float, 3 * kLanes> tail;
+  tail.fill(std::numeric_limits<float>::quiet_NaN());
+  std::copy(xyz + 3 * k, xyz + 3 * n, tail.begin());
+  loadPoints(tail.data(), x, y, z);
+  visit(x, y, z, k);
 }
 /// True lanes where x, y and z are all finite (x * 0 is 0 for a finite x, NaN otherwise).
 inline LaneMask finiteLanes(Lanes x, Lanes y, Lanes z) {

@@ -4,9 +4,7 @@
 #pragma once
 
 #include <algorithm>
-#include <array>
 #include <cstddef>
-#include <limits>
 #include <span>
 
 #include "gppc/ground_plane.hpp"
@@ -34,23 +32,14 @@ template <class Keep, class Visit>
 void forEachPointWhere(std::span<const Point3f> points, const HeightAndBand& c, Keep keep, Visit visit) {
   static_assert(sizeof(Point3f) == 3 * sizeof(float));
   const std::size_t n = points.size();
-  const auto test = [&](const float* xyz, std::size_t first, std::size_t count) {
-    Lanes x, y, z;
-    loadPoints(xyz, x, y, z);
+  forEachFourPoints(n ? points.data()->data() : nullptr, n, [&](Lanes x, Lanes y, Lanes z, std::size_t first) {
     const Lanes h = (c.nx * x + (c.ny * y + c.nz * z)) + c.d;
     const Lanes band = c.threshold + c.growth * (x * x + (y * y + z * z));
-    const int bits = laneBits(keep(h, band));
-    for (std::size_t j = 0; j < count; ++j)
-      if (bits >> j & 1) visit(first + j);
-  };
-  const float* xyz = n ? points.data()->data() : nullptr;
-  std::size_t k = 0;
-  for (; k + kLanes <= n; k += kLanes) test(xyz + 3 * k, k, kLanes);
-  if (k == n) return;
-  std::array<float, 3 * kLanes> tail;
-  tail.fill(std::numeric_limits<float>::quiet_NaN());
-  std::copy(xyz + 3 * k, xyz + 3 * n, tail.begin());
-  test(tail.data(), k, n - k);
+    // The kept lanes among the block's points (not its padding), lowest first.
+    const int points_here = static_cast<int>(std::min<std::size_t>(kLanes, n - first));
+    for (int bits = laneBits(keep(h, band)) & ((1 << points_here) - 1); bits != 0; bits &= bits - 1)
+      visit(first + static_cast<std::size_t>(__builtin_ctz(static_cast<unsigned>(bits))));
+  });
 }
 
 // The tests, as forEachPointWhere takes them: |h| < band (an inlier of the plane), not |h| <

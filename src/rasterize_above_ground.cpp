@@ -66,34 +66,6 @@ struct Classified {
   return r;
 }
 
-/// Calls visit(x, y, z) for every four points of the cloud in order; the last block is padded
-/// with NaN points, which no test keeps.
-template <class Visit>
-void forEachFour(const CloudView& cloud, Visit&& visit) {
-  static_assert(sizeof(Point3f) == 3 * sizeof(float));
-  const std::size_t n = cloud.points.size();
-  const float* xyz = n ? cloud.points.data()->data() : nullptr;
-  std::size_t k = 0;
-  Lanes x, y, z;
-  for (; k + kLanes <= n; k += kLanes) {
-    loadPoints(xyz + 3 * k, x, y, z);
-    visit(x, y, z);
-  }
-  if (k == n) return;
-  std::array<float, 3 * kLanes> tail;
-  tail.fill(std::numeric_limits<float>::quiet_NaN());
-  std::copy(xyz + 3 * k, xyz + 3 * n, tail.begin());
-  loadPoints(tail.data(), x, y, z);
-  visit(x, y, z);
-}
-
-/// floor(x) of each lane, as a float, for |x| < 2^31 (latticeCell()'s std::floor, exactly:
-/// truncated toward zero, less one where that is above x).
-inline Lanes floorOf(Lanes x) {
-  const Lanes t = __builtin_convertvector(__builtin_convertvector(x, LaneMask), Lanes);
-  return t - (t > x ? broadcast(1.0f) : Lanes{});
-}
-
 /// Where pass() marks cells: arrays of `width` cells a row whose cell (0, 0) is the lattice
 /// cell (col0, row0).
 struct Target {
@@ -118,7 +90,9 @@ std::pair<CellBounds, int> pass(const CloudView& cloud, const Coefficients& c, f
   Lanes lo_c = none_lo, lo_r = none_lo, hi_c = none_hi, hi_r = none_hi;
   LaneMask floor_count{};
   const LaneMask col0 = LaneMask{} + to.col0, row0 = LaneMask{} + to.row0;
-  forEachFour(cloud, [&](Lanes x, Lanes y, Lanes z) {
+  static_assert(sizeof(Point3f) == 3 * sizeof(float));
+  const float* xyz = cloud.points.empty() ? nullptr : cloud.points.data()->data();
+  forEachFourPoints(xyz, cloud.points.size(), [&](Lanes x, Lanes y, Lanes z, std::size_t) {
     const Classified p = classify(x, y, z, c);
     const LaneMask kept = p.floor | p.above;
     floor_count -= p.floor;  // a true lane is -1
@@ -136,8 +110,8 @@ std::pair<CellBounds, int> pass(const CloudView& cloud, const Coefficients& c, f
       lo_r = minOf(lo_r, kept_row), hi_r = maxOf(hi_r, kept_row);
     }
     if constexpr (kMark) {
-      const LaneMask at_col = __builtin_convertvector(floorOf(col), LaneMask) - col0;
-      const LaneMask at_row = __builtin_convertvector(floorOf(row), LaneMask) - row0;
+      const LaneMask at_col = floorOfLanes(col) - col0;
+      const LaneMask at_row = floorOfLanes(row) - row0;
       const LaneMask cell = at_row * to.width + at_col;  // under 2^26 cells: no overflow
       const int floor_bits = laneBits(p.floor), above_bits = laneBits(p.above);
       for (int j = 0; j < kLanes; ++j) {
