@@ -53,7 +53,11 @@ Input lidarScan(int beams, bool rings) {
   return in;
 }
 
-Input paper16() { return fromSample(sim::generateScene("paper16", 5, 31337), {0, -1, 0}); }
+/// The paper16 VGA frame, rendered once: the scaled copies and the wide floors are made from it.
+const Input& paper16() {
+  static const Input frame = fromSample(sim::generateScene("paper16", 5, 31337), {0, -1, 0});
+  return frame;
+}
 
 /// Growth with the number of points: the VGA scene sampled k times as densely (each copy of a
 /// point moved by up to 1 mm), so the scene and its grid stay the same.
