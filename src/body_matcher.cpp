@@ -1307,18 +1307,57 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
         distances.push_back((Eigen::Vector2f(x, y) - seed.center).norm());
   std::sort(distances.begin(), distances.end());
 
+  // The rotation that lays template t's principal axis along the region's (one of two).
+  const auto alongAxis = [&](int t) {
+    return static_cast<int>(std::lround((seed.axis - template_axis[t]) / (2.0f * kPi) * angles));
+  };
+  // The order the templates are searched in. Each template's search is pruned against the best
+  // it has found and, once kKeep templates are kept, against the kKeep-th best of them, so the
+  // sooner the good ones are searched the less the others cost. Along an elongated region the
+  // templates go by a probe: the coarse score at the region's centre with the template along the
+  // region's axis, either way (pruned against the kKeep-th best probe: a pruned probe orders its
+  // template last, in the bank's order). The order changes what is pruned, not what is kept
+  // (pruning is exact; the screen and ties are not quite, and on the comparison set of the
+  // README's Speed section every detection stayed the same), and the probes cost about 1 % of
+  // the coarse search's placements. Callgrind, 3 frames: paper16 151.4 -> 140.3 M instructions,
+  // the 128-beam scan 315.0 -> 304.3 M (its box is a round region, searched as before).
+  std::vector<std::pair<float, int>> by_probe;  // (probe, template), best first
+  std::vector<float> probes;                 // best first
+  const int centre_col = static_cast<int>(detail::roundHalfAway(seed.center.x() / 2.0f));
+  const int centre_row = static_cast<int>(detail::roundHalfAway(seed.center.y() / 2.0f));
   for (int t = 0; t < static_cast<int>(bank.templates.size()); ++t) {
     const auto within = std::upper_bound(distances.begin(), distances.end(),
                                          search_reach + template_reach[t]) - distances.begin();
     const float occupied = static_cast<float>(within), n = static_cast<float>(fine[t][0].cells);
     if (occupied / std::sqrt(n * std::max(occupied, kMinKnown * n)) < config.score_threshold) continue;
+    float probe = 0.0f;
+    if (seed.elongated) {
+      const float bar = probes.size() >= kKeep ? probes[kKeep - 1] : 0.0f;
+      for (const int flip : {0, angles / 2})
+        probe = std::max(probe, placementScore(coarse_map, coarse[t][wrap(alongAxis(t) + flip)], centre_col,
+                                               centre_row, std::max(bar, probe)));
+      probes.insert(std::upper_bound(probes.begin(), probes.end(), probe, std::greater<>()), probe);
+    }
+    by_probe.push_back({probe, t});
+  }
+  std::stable_sort(by_probe.begin(), by_probe.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  // Positions around the centre, nearest first (for the same reason: a template's own best found
+  // early prunes the rest of its placements), and rotations nearest the region's axis first.
+  std::vector<Eigen::Vector2f> offsets;  // (along, across) [fine cells]
+  for (float s = -seed.along; s <= seed.along; s += 2.0f * kCoarsePositionStride)
+    for (float q = -seed.across; q <= seed.across; q += 2.0f * kCoarsePositionStride) offsets.emplace_back(s, q);
+  std::stable_sort(offsets.begin(), offsets.end(), [](const Eigen::Vector2f& x, const Eigen::Vector2f& y) {
+    return x.squaredNorm() < y.squaredNorm();
+  });
+  std::vector<int> turns;  // from the axis [rotation steps], nearest first
+  for (int d = -half_span; d <= half_span; d += kCoarseAngleStride) turns.push_back(d);
+  std::stable_sort(turns.begin(), turns.end(), [](int x, int y) { return std::abs(x) < std::abs(y); });
+
+  for (const auto& [probe, t] : by_probe) {
     std::vector<int> angle_set;
     if (seed.elongated) {
-      const float base = seed.axis - template_axis[t];
-      const int a0 = static_cast<int>(std::lround(base / (2.0f * kPi) * angles));
-      for (int flip = 0; flip < 2; ++flip)
-        for (int d = -half_span; d <= half_span; d += kCoarseAngleStride)
-          angle_set.push_back(wrap(a0 + flip * angles / 2 + d));
+      for (const int d : turns)
+        for (const int flip : {0, angles / 2}) angle_set.push_back(wrap(alongAxis(t) + flip + d));
     } else {
       for (int a = 0; a < angles; a += kCoarseAngleStride) angle_set.push_back(a);
     }
@@ -1334,16 +1373,15 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
     }
     for (const int a : angle_set) {
       const Rotated& rt = coarse[t][a];
-      for (float s = -seed.along; s <= seed.along; s += 2.0f * kCoarsePositionStride)
-        for (float q = -seed.across; q <= seed.across; q += 2.0f * kCoarsePositionStride) {
-          const Eigen::Vector2f p = seed.center + s * Eigen::Vector2f(ca, sa) + q * Eigen::Vector2f(-sa, ca);
-          const int col = static_cast<int>(detail::roundHalfAway(p.x() / 2.0f));
-          const int row = static_cast<int>(detail::roundHalfAway(p.y() / 2.0f));
-          const float score =
-              placementScore(coarse_map, rt, col, row, std::max(top.score, coarse_floor),
-                             kCoarseScreen * std::max(top.score, coarse_floor));
-          if (score > top.score) top = {score, t, a, col, row};
-        }
+      for (const Eigen::Vector2f& o : offsets) {
+        const Eigen::Vector2f p = seed.center + o.x() * Eigen::Vector2f(ca, sa) + o.y() * Eigen::Vector2f(-sa, ca);
+        const int col = static_cast<int>(detail::roundHalfAway(p.x() / 2.0f));
+        const int row = static_cast<int>(detail::roundHalfAway(p.y() / 2.0f));
+        const float score =
+            placementScore(coarse_map, rt, col, row, std::max(top.score, coarse_floor),
+                           kCoarseScreen * std::max(top.score, coarse_floor));
+        if (score > top.score) top = {score, t, a, col, row};
+      }
     }
     if (top.score >= 0.0f) best.push_back(top);
   }
