@@ -1319,8 +1319,8 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   // template last, in the bank's order). The order changes what is pruned, not what is kept
   // (pruning is exact; the screen and ties are not quite, and on the comparison set of the
   // README's Speed section every detection stayed the same), and the probes cost about 1 % of
-  // the coarse search's placements. Callgrind, 3 frames: paper16 151.4 -> 140.3 M instructions,
-  // the 128-beam scan 315.0 -> 304.3 M (its box is a round region, searched as before).
+  // the coarse search's placements. Callgrind, 3 frames: paper16 151.4 -> 138.5 M instructions,
+  // the 128-beam scan 315.0 -> 304.4 M (its box is a round region, searched as before).
   std::vector<std::pair<float, int>> by_probe;  // (probe, template), best first
   std::vector<float> probes;                 // best first
   const int centre_col = static_cast<int>(detail::roundHalfAway(seed.center.x() / 2.0f));
