@@ -1383,7 +1383,11 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
         if (score > top.score) top = {score, t, a, col, row};
       }
     }
-    if (top.score >= 0.0f) best.push_back(top);
+    // The pruning above compares the evidence before the shape factor with the floor; a
+    // template whose best placement, factor and all, scores under it is not refined either (the
+    // box beside a LiDAR scan's person was, every template of it: 128 beams 289.3 -> 283.5 M
+    // instructions; the comparison set and the seed 9100 reports unchanged).
+    if (top.score >= kCoarseFloor * config.score_threshold) best.push_back(top);
   }
   if (best.empty()) return {};
   std::sort(best.begin(), best.end(),
