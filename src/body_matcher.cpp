@@ -1398,9 +1398,11 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   //    within one coarse angle stride, positions within one coarse position stride. A
   //    placement is pruned below the winner so far and below the threshold: a winner under the
   //    threshold is no detection, so which one it would be does not matter (exact; the screen
-  //    stays relative to the winner, as it was). A body-sized box keeps its coarse hypothesis,
-  //    scored low by the shape factor, and its refinement was scored in full against that low
-  //    winner: on the 128-beam scan, callgrind 3 frames 304.4 -> 289.3 M instructions.
+  //    stays relative to the winner, as it was). A hypothesis under the threshold was refined
+  //    in full against its own low winner: the box beside the 128-beam scan's person (before
+  //    the coarse floor applied to the factor's scores too; callgrind 3 frames 304.4 -> 289.3 M
+  //    instructions), and furniture whose coarse scores lie between the floor and the threshold
+  //    (office1's seeds, 0.29-0.30).
   Hypothesis winner{-1.0f, 0, 0, 0, 0};
   const std::vector<RefineStep>& steps = refineSteps();
   int winner_order = 0;
