@@ -1397,12 +1397,14 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   // 2. Refine the best few at full resolution, over the coarse search's steps: rotations
   //    within one coarse angle stride, positions within one coarse position stride. A
   //    placement is pruned below the winner so far and below the threshold: a winner under the
-  //    threshold is no detection, so which one it would be does not matter (exact; the screen
-  //    stays relative to the winner, as it was). A hypothesis under the threshold was refined
-  //    in full against its own low winner: the box beside the 128-beam scan's person (before
-  //    the coarse floor applied to the factor's scores too; callgrind 3 frames 304.4 -> 289.3 M
-  //    instructions), and furniture whose coarse scores lie between the floor and the threshold
-  //    (office1's seeds, 0.29-0.30).
+  //    threshold is no detection, so which one it would be does not matter (exact). The screen
+  //    (approximate, see kRefineScreen) takes the same bar; with no winner yet it did not
+  //    screen at all. A hypothesis under the threshold was refined in full against its own low
+  //    winner: the box beside the 128-beam scan's person (before the coarse floor applied to the
+  //    factor's scores too; callgrind 3 frames 304.4 -> 289.3 M instructions), the 16-beam
+  //    scan's box, whose coarse templates score 0.35 (the screen's bar: 306.8 -> 276.9 M), and
+  //    furniture whose coarse scores lie between the floor and the threshold (office1's seeds,
+  //    0.29-0.30). The comparison set and the seed 9100 reports came out the same.
   Hypothesis winner{-1.0f, 0, 0, 0, 0};
   const std::vector<RefineStep>& steps = refineSteps();
   int winner_order = 0;
@@ -1414,7 +1416,7 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
       const int col = 2 * h.col + st.dc, row = 2 * h.row + st.dr;
       const float score = placementScore(fine_map, fine[h.t][a], col, row,
                                          std::max(winner.score, config.score_threshold),
-                                         kRefineScreen * winner.score);
+                                         kRefineScreen * std::max(winner.score, config.score_threshold));
       const int order = static_cast<int>(hi) * static_cast<int>(steps.size()) + st.order;
       if (score > winner.score || (score == winner.score && order < winner_order))
         winner = {score, h.t, a, col, row}, winner_order = order;
