@@ -24,10 +24,6 @@ Input fromSample(const sim::Sample& s, std::array<float, 3> up) {
   return in;
 }
 
-}  // namespace
-
-namespace {
-
 std::string realPath(const std::string& name) {
   return std::string(GPPC_SHARED_DATA) + "/pcl-testdata/" + name + ".pcd";
 }

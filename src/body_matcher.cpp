@@ -1033,6 +1033,10 @@ struct RefineStep {
 /// coarse position stride, nearest first, so that the coarse optimum's neighbourhood sets a
 /// high bar early and later placements are pruned against it. Ties between equal scores go to
 /// the first step in raster order, as if the steps were taken in that order.
+/// The half-resolution cell of fine cell coordinate x: where the search, and scoreAt() at
+/// Level::kHalf, place a fine position on the coarse level.
+int halfCellOf(float x) { return static_cast<int>(detail::roundHalfAway(x / 2.0f)); }
+
 const std::vector<RefineStep>& refineSteps() {
   static const std::vector<RefineStep> steps = [] {
     const int reach = 2 * kCoarsePositionStride - 1;
@@ -1323,8 +1327,8 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   // the 128-beam scan 315.0 -> 304.4 M (its box is a round region, searched as before).
   std::vector<std::pair<float, int>> by_probe;  // (probe, template), best first
   std::vector<float> probes;                 // best first
-  const int centre_col = static_cast<int>(detail::roundHalfAway(seed.center.x() / 2.0f));
-  const int centre_row = static_cast<int>(detail::roundHalfAway(seed.center.y() / 2.0f));
+  const int centre_col = halfCellOf(seed.center.x()), centre_row = halfCellOf(seed.center.y());
+  const float least_coarse = kCoarseFloor * config.score_threshold;  // the coarse floor's least
   for (int t = 0; t < static_cast<int>(bank.templates.size()); ++t) {
     const auto within = std::upper_bound(distances.begin(), distances.end(),
                                          search_reach + template_reach[t]) - distances.begin();
@@ -1365,7 +1369,7 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
     // Coarse placements far below the threshold are not refined. This is an approximation: the
     // half-resolution score is close to the full one, not equal to it (seed 5000 sweeps). Nor
     // are those below the kKeep-th best template so far, which could not be kept (exact).
-    float coarse_floor = kCoarseFloor * config.score_threshold;
+    float coarse_floor = least_coarse;
     if (best.size() >= kKeep) {
       std::nth_element(best.begin(), best.begin() + (kKeep - 1), best.end(),
                        [](const Hypothesis& x, const Hypothesis& y) { return x.score > y.score; });
@@ -1375,8 +1379,7 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
       const Rotated& rt = coarse[t][a];
       for (const Eigen::Vector2f& o : offsets) {
         const Eigen::Vector2f p = seed.center + o.x() * Eigen::Vector2f(ca, sa) + o.y() * Eigen::Vector2f(-sa, ca);
-        const int col = static_cast<int>(detail::roundHalfAway(p.x() / 2.0f));
-        const int row = static_cast<int>(detail::roundHalfAway(p.y() / 2.0f));
+        const int col = halfCellOf(p.x()), row = halfCellOf(p.y());
         const float score =
             placementScore(coarse_map, rt, col, row, std::max(top.score, coarse_floor),
                            kCoarseScreen * std::max(top.score, coarse_floor));
@@ -1387,7 +1390,7 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
     // template whose best placement, factor and all, scores under it is not refined either (the
     // box beside a LiDAR scan's person was, every template of it: 128 beams 289.3 -> 283.5 M
     // instructions; the comparison set and the seed 9100 reports unchanged).
-    if (top.score >= kCoarseFloor * config.score_threshold) best.push_back(top);
+    if (top.score >= least_coarse) best.push_back(top);
   }
   if (best.empty()) return {};
   std::sort(best.begin(), best.end(),
@@ -1414,9 +1417,8 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
     for (const RefineStep& st : steps) {
       const int a = wrap(h.a + st.da);
       const int col = 2 * h.col + st.dc, row = 2 * h.row + st.dr;
-      const float score = placementScore(fine_map, fine[h.t][a], col, row,
-                                         std::max(winner.score, config.score_threshold),
-                                         kRefineScreen * std::max(winner.score, config.score_threshold));
+      const float bar = std::max(winner.score, config.score_threshold);
+      const float score = placementScore(fine_map, fine[h.t][a], col, row, bar, kRefineScreen * bar);
       const int order = static_cast<int>(hi) * static_cast<int>(steps.size()) + st.order;
       if (score > winner.score || (score == winner.score && order < winner_order))
         winner = {score, h.t, a, col, row}, winner_order = order;
@@ -1545,8 +1547,8 @@ float BodyMatcher::Impl::scoreAt(const GridMap& grid, int t, float rotation, flo
   const int a = wrap(static_cast<int>(std::lround(rotation / (2.0f * kPi) * angles)));
   const Rotated& rt = (half ? coarse : fine).at(static_cast<std::size_t>(t)).at(static_cast<std::size_t>(a));
   // The search's own rounding to a coarse cell.
-  const int c = static_cast<int>(half ? detail::roundHalfAway(col / 2.0f) : std::lround(col));
-  const int r = static_cast<int>(half ? detail::roundHalfAway(row / 2.0f) : std::lround(row));
+  const int c = half ? halfCellOf(col) : static_cast<int>(std::lround(col));
+  const int r = half ? halfCellOf(row) : static_cast<int>(std::lround(row));
   const LevelMap& m = half ? coarse_map : fine_map;
   return reference ? placementScoreAt<false, true>(m, rt, c, r, -1e9f, -1.0f) : placementScore(m, rt, c, r, -1e9f);
 }
