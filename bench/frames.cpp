@@ -11,6 +11,7 @@
 #include <exception>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "gppc/detector.hpp"
 #include "inputs.hpp"
@@ -39,15 +40,24 @@ int main(int argc, char** argv) {
     const Detector detector(bench::configFor(in));
     StageTimes least{1e300, 1e300, 1e300, 1e300, 1e300};
     std::size_t found = 0;
+    std::vector<double> totals;
     for (int f = 0; f < frames; ++f) {
       const DetectionResult r = detector.detect(in.view());
       const StageTimes& t = r.timing_ms;
+      totals.push_back(t.total);
       least = {std::min(least.ground, t.ground), std::min(least.project, t.project),
                std::min(least.grid, t.grid), std::min(least.match, t.match), std::min(least.total, t.total)};
       found = r.casualties.size();
     }
-    std::printf("%s, least of %d frames [ms]: ground %.2f project %.2f grid %.2f match %.2f total %.2f (%zu found)\n",
-                name.c_str(), frames, least.ground, least.project, least.grid, least.match, least.total, found);
+    // The median frame too (the figure), which other tenants move more than the least.
+    std::sort(totals.begin(), totals.end());
+    std::printf("%s, least of %d frames [ms]: ground %.2f project %.2f grid %.2f match %.2f total %.2f (%zu found); "
+                "median frame %.2f\n",
+                name.c_str(), frames, least.ground, least.project, least.grid, least.match, least.total, found,
+                totals[totals.size() / 2]);
+    if (std::getenv("GPPC_BENCH_PERCENTILES"))
+      for (int p = 0; p <= 100; p += 10)
+        std::printf("  p%d %.2f\n", p, totals[std::min(totals.size() - 1, totals.size() * static_cast<std::size_t>(p) / 100)]);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_frames: %s\n", e.what());
