@@ -936,8 +936,9 @@ void fineLevel(const GridMap& g, float occluded_credit, const Window& w, const W
 }
 
 /// Half resolution: a cell is occupied when any of its four is, free when none is occupied
-/// and at least two are free.
-void coarseLevel(const LevelMap& f, LevelMap& m) {
+/// and at least two are free. Without `vectorized`, cell by cell only: the oracle of the eight
+/// at a time (referenceScoreAt() builds its half-resolution level so).
+void coarseLevel(const LevelMap& f, LevelMap& m, bool vectorized = true) {
   const Pads pads{f.pad.left / 2 + 1, f.pad.top / 2 + 1, f.pad.right / 2 + 1, f.pad.bottom / 2 + 1};
   // The fine window starts on an even cell (matchArea()), so coarse cell X covers fine cells
   // 2X and 2X + 1 as on the whole grid.
@@ -949,6 +950,22 @@ void coarseLevel(const LevelMap& f, LevelMap& m) {
   // in 16-23, so that a coarse cell's counts are the sum of its four cells' entries.
   constexpr std::array<int, 5> kCount = {0, 1, 1 << 8, 1 << 8, 1 << 16};
   static_assert(kUnknown == 0 && kOccupied == 1 && kFree == 2 && kNearFree == 3 && kOccluded == 4);
+  // Eight coarse cells at a time where both fine rows and all sixteen fine cells are there, as
+  // the scalar loop below works them out: the counts of each kind from byte flags summed in
+  // pairs (a 16-bit lane holds two neighbouring fine cells), the heights' maximum in the
+  // scalar's order with std::max's choice (maxOf). About a third of the level's cells
+  // otherwise took a tenth of building it on a LiDAR scan.
+  const auto pairSums = [](Bytes flags) {  // per 16-bit lane, its two bytes' sum
+    WideLanes w;
+    std::memcpy(&w, &flags, sizeof w);
+    return (w & 0xFF) + ((w >> 8) & 0xFF);
+  };
+  const auto kinds = [&](const std::uint8_t* p, WideLanes& occ, WideLanes& fr, WideLanes& hidden) {
+    const Bytes v = loadBytes(p);
+    occ += pairSums(onesWhereEqual(v, kOccupied));
+    fr += pairSums(onesWhereEqual(v, kFree) | onesWhereEqual(v, kNearFree));
+    hidden += pairSums(onesWhereEqual(v, kOccluded));
+  };
   for (int y = 0; y < m.rows; ++y) {
     // The second fine row, or none below the last one of an odd number of rows.
     const bool two_rows = 2 * y + 1 < f.rows;
@@ -958,7 +975,29 @@ void coarseLevel(const LevelMap& f, LevelMap& m) {
     const float* h1 = two_rows ? h0 + f.cols : h0;
     std::uint8_t* st = m.state.data() + static_cast<std::size_t>(y) * m.cols;
     float* ht = m.height.data() + static_cast<std::size_t>(y) * m.cols;
-    for (int x = 0; x < m.cols; ++x) {
+    int x = 0;
+    for (; vectorized && two_rows && 2 * x + 2 * kWideLanes <= f.cols; x += kWideLanes) {
+      const int fx = 2 * x;
+      WideLanes occ{}, fr{}, hidden{};
+      kinds(s0 + fx, occ, fr, hidden);
+      kinds(s1 + fx, occ, fr, hidden);
+      const auto all = [](std::uint8_t v) { return WideLanes{} + static_cast<std::int16_t>(v); };
+      const WideLanes state = occ > 0 ? all(kOccupied) : fr >= 2 ? all(kFree) : hidden > 0 ? all(kOccluded) : all(kUnknown);
+      for (int k = 0; k < kWideLanes; ++k) st[x + k] = static_cast<std::uint8_t>(state[k]);
+      for (int q = 0; q < kWideLanes; q += kLanes) {
+        // Fine cells fx + 2q .. fx + 2q + 7 of each row: their even and odd ones.
+        const auto evenOdd = [&](const float* h, Lanes& even, Lanes& odd) {
+          const Lanes a = loadLanes(h + fx + 2 * q), b = loadLanes(h + fx + 2 * q + kLanes);
+          even = __builtin_shuffle(a, b, LaneMask{0, 2, 4, 6}), odd = __builtin_shuffle(a, b, LaneMask{1, 3, 5, 7});
+        };
+        Lanes e0, o0, e1, o1;
+        evenOdd(h0, e0, o0);
+        evenOdd(h1, e1, o1);
+        const Lanes h = maxOf(maxOf(maxOf(maxOf(Lanes{}, e0), o0), e1), o1);
+        std::memcpy(ht + x + q, &h, sizeof h);
+      }
+    }
+    for (; x < m.cols; ++x) {
       const int fx = 2 * x;
       const bool two_cols = fx + 1 < f.cols;
       int count = kCount[s0[fx]];
@@ -1543,7 +1582,7 @@ float BodyMatcher::Impl::scoreAt(const GridMap& grid, int t, float rotation, flo
   const int reach = margin(grid.cell_size);
   fineLevel(grid, config.occluded_credit, Window{0, 0, grid.cols, grid.rows},
             Window{-reach, -reach, grid.cols + reach, grid.rows + reach}, fine_map);
-  if (half) coarseLevel(fine_map, coarse_map);
+  if (half) coarseLevel(fine_map, coarse_map, /*vectorized=*/!reference);
   const int a = wrap(static_cast<int>(std::lround(rotation / (2.0f * kPi) * angles)));
   const Rotated& rt = (half ? coarse : fine).at(static_cast<std::size_t>(t)).at(static_cast<std::size_t>(a));
   // The search's own rounding to a coarse cell.

@@ -530,7 +530,8 @@ TEST(BodyMatcher, AGridWithAHeightThatIsNotFiniteIsRejected) {
 TEST(BodyMatcher, HalfResolutionScoresAreTheReferenceScores) {
   // The coarse search's level counts a placement's ring from prefix sums (the occupied cells of
   // the body and ring's runs less the body's), not from its ring's cells; referenceScoreAt()
-  // counts them cell by cell. A body with a box against its side and another across its feet,
+  // counts them cell by cell, on a half-resolution level built cell by cell (the search's is
+  // built eight cells at a time). A body with a box against its side and another across its feet,
   // so that the ring holds occupied cells; placements on the body, beside it and over a box,
   // with and without shadow credit.
   const Eigen::Vector2f centre(2.0f, 2.0f);
@@ -547,6 +548,15 @@ TEST(BodyMatcher, HalfResolutionScoresAreTheReferenceScores) {
   };
   box(1.4f, 2.4f, 2.3f, 2.6f, 0.25f);   // along the body's side, touching it
   box(2.95f, 3.3f, 1.6f, 2.4f, 0.35f);  // across the end of the body
+  // Along the other side, floor seen in patches (every cell of a diagonal in three unseen), so
+  // that half-resolution cells hold one, two or three free cells of four.
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      const Eigen::Vector2f p = g.cellCenter(static_cast<float>(c), static_cast<float>(r));
+      const std::size_t i = g.index(c, r);
+      if (p.x() > 1.2f && p.x() < 2.8f && p.y() > 1.45f && p.y() < 1.75f && !g.occupied[i] && (c + r) % 3 == 0)
+        g.free[i] = 0;
+    }
   const TemplateBank bank = makeDefaultTemplateBank(0.02f, std::vector<float>{1.85f});
   const Eigen::Vector2f cell = g.toCell(centre);
   for (const float credit : {0.0f, 0.3f}) {
