@@ -70,7 +70,7 @@ constexpr int kFlushBlocks = 128;  // 16-bit lanes hold this many blocks' sums (
 /// A weight in the first pass's units.
 std::int16_t scoreUnits(float x) { return static_cast<std::int16_t>(detail::roundHalfAway(x * kScoreUnits)); }
 // Heights that bound a template's [kHeightUnit]: a template whose highest cell is at most
-// kCapHeights[k] is bounded with the level's k-th cap (LevelMap::bound_prefix).
+// kCapHeights[k] is bounded with the level's k-th cap (lane k of LevelMap::bound_prefix).
 constexpr std::array<int, 3> kCapHeights = {300, 400, 520};
 constexpr float kShadowTop = 0.35f;       // highest obstacle whose shadow may hide part of a body [m]
 constexpr float kMaxShadow = 3.0f;        // longest shadow followed [m]
@@ -105,6 +105,7 @@ struct Rotated {
   std::vector<float> h;             // expected height of each block's cells [m]
   std::vector<std::uint8_t> slice;  // ... and its kSliceLength slice along the long axis
   std::size_t cells = 0;            // body cells
+  std::size_t hull_cells = 0;       // cells of the body and its ring
   int slices = 0;
   int slice_min_cells = 1;  // occupied cells that make a slice count
   // Bounding box of the cells read (a block's unused lanes included).
@@ -154,9 +155,16 @@ struct Pads {
   int left = 0, top = 0, right = 0, bottom = 0;
 };
 
-/// Prefix sums of a level's cells, side by side (see LevelMap::bound_prefix).
-using PrefixLanes = std::int32_t __attribute__((vector_size(16)));
-constexpr int kCap = 0, kSeen = 1, kOccupiedCells = 2;
+/// Prefix sums of a level's cells, side by side (see LevelMap::bound_prefix): lanes 0-2 the
+/// caps' sums, lane kCounts the known cells (bits 0-15) and the occupied cells (bits 16-31).
+/// Unsigned, so that sums wrap: a run's sum is the difference of two entries, whose true value
+/// (a cap's, which may be negative, read as std::int32_t) fits.
+using PrefixLanes = std::uint32_t __attribute__((vector_size(16)));
+constexpr int kCounts = 3;
+/// The known and the occupied cells of a sum's kCounts lane. Each count of a template's runs is
+/// at most its hull's cells, under 2^16 (the BodyMatcher checks), so neither spills into the other.
+int knownOf(const PrefixLanes& sums) { return static_cast<int>(sums[kCounts] & 0xFFFFu); }
+int occupiedOf(const PrefixLanes& sums) { return static_cast<int>(sums[kCounts] >> 16); }
 
 /// The grid at one resolution, as cell states and heights, and laid out for the matcher's
 /// inner loop: one array per quantity, so that a run of template cells reads contiguous
@@ -178,11 +186,12 @@ struct LevelMap {
   std::vector<std::int16_t> occupied_wide;  // 1 where occupied, else 0
   /// With caps (the half-resolution level): along each padded row, prefix sums of the most a
   /// body cell here can add to the first pass's sum for a template no higher than
-  /// kCapHeights[k], of the known cells and of the occupied cells, side by side (lanes kCap,
-  /// kSeen, kOccupiedCells of bound_prefix[k]). A run's three sums are then two reads: the cap
-  /// bound and the ring's count in placementScoreAt(). Entry (x, y) is at prefixAt(x, y); rows
-  /// have stride + 1 entries.
-  std::array<std::vector<PrefixLanes>, kCapHeights.size()> bound_prefix;
+  /// kCapHeights[k] (lane k), and of the known and the occupied cells (lane kCounts), side by
+  /// side in one entry. A run's sums are then two reads: the cap bound and the ring's count in
+  /// placementScoreAt(). Entry (x, y) is at prefixAt(x, y); rows have stride + 1 entries. One
+  /// array for the three caps (it was one each): the runs' reads miss the first-level cache
+  /// less, since the templates of every cap read the same entries.
+  std::vector<PrefixLanes> bound_prefix;
   Pads pad;
   int stride = 0;                // cols + pad.left + pad.right
   float occluded_credit = 0.0f;  // what a body cell in the shadow of an obstacle earns
@@ -247,7 +256,7 @@ void LevelMap::pack(const Pads& pads, bool caps) {
       if (st[x] == kOccupied) set_occupied(i0 + x, j0 + x);
     }
   }
-  for (auto& p : bound_prefix) p.clear();
+  bound_prefix.clear();
   if (!caps) return;
   // A cell seen occupied at height h earns at most the full credit when h <= H, less a unit
   // per millimetre above (a template cell of expected height e <= H earns 120 - |h - e| units):
@@ -255,24 +264,24 @@ void LevelMap::pack(const Pads& pads, bool caps) {
   // Off the grid every cell adds 0: the pad rows' sums are 0, the left pad's 0 and the right
   // pad's the row's total, so only the grid's cells are summed, all caps in one pass.
   const std::size_t entries = static_cast<std::size_t>(padded_rows) * (stride + 1);
-  for (auto& p : bound_prefix) p.assign(entries, PrefixLanes{});
-  constexpr std::size_t kCaps = kCapHeights.size();
+  bound_prefix.assign(entries, PrefixLanes{});
+  static_assert(kCapHeights.size() == kCounts);
   for (int y = 0; y < rows; ++y) {
     const std::size_t cell = static_cast<std::size_t>(at(x0, y0 + y));
-    const std::size_t entry = static_cast<std::size_t>(prefixAt(x0, y0 + y)) + 1;
-    std::array<PrefixLanes, kCaps> sum{};
-    std::array<PrefixLanes*, kCaps> out{};
-    for (std::size_t k = 0; k < kCaps; ++k) out[k] = bound_prefix[k].data() + entry;
+    PrefixLanes* out = bound_prefix.data() + prefixAt(x0, y0 + y) + 1;
+    PrefixLanes sum{};
     for (int x = 0; x < cols + pad.right; ++x) {
       if (x < cols) {
         const std::size_t j = cell + static_cast<std::size_t>(x);
         const int e = evidence[j], h = top_units[j];
         const bool occ = occupied_wide[j] != 0;
-        for (std::size_t k = 0; k < kCaps; ++k)
-          sum[k] += PrefixLanes{e + (occ ? std::max(0, kCreditUnits - std::max(0, h - kCapHeights[k])) : 0),
-                                known[j], occ, 0};
+        const auto capped = [&](int k) {
+          return static_cast<std::uint32_t>(e + (occ ? std::max(0, kCreditUnits - std::max(0, h - kCapHeights[k])) : 0));
+        };
+        sum += PrefixLanes{capped(0), capped(1), capped(2),
+                           static_cast<std::uint32_t>(known[j]) | static_cast<std::uint32_t>(occ) << 16};
       }
-      for (std::size_t k = 0; k < kCaps; ++k) out[k][x] = sum[k];
+      out[x] = sum;
     }
   }
 }
@@ -433,6 +442,7 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   // count: its occupied cells are the hull's less the body's (the ring is the hull less the body).
   out.runs = runsOf(body);
   out.hull_runs = runsOf(near);
+  for (const Run& r : out.hull_runs) out.hull_cells += static_cast<std::size_t>(r.length);
   std::vector<std::uint8_t> ring_cells(canvas_cells);  // the ring: near the body, not on it
   for (std::size_t i = 0; i < canvas_cells; ++i) ring_cells[i] = near[i] & (body[i] ^ 1);
   std::size_t cells = 0, unused = 0;
@@ -652,10 +662,10 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
       bool by_runs = false;
       PrefixLanes body_sums{};
       if constexpr (kInside) {
-        if (ring_now && !m.bound_prefix[0].empty()) {
+        if (ring_now && !m.bound_prefix.empty()) {
           by_runs = true;
           const std::ptrdiff_t entry = m.prefixAt(col, row), entries = m.stride + 1;
-          const PrefixLanes* sums = m.bound_prefix[static_cast<std::size_t>(std::max(t.cap, 0))].data() + entry;
+          const PrefixLanes* sums = m.bound_prefix.data() + entry;
           const auto sumOf = [&](const std::vector<Run>& runs) {
             PrefixLanes of_runs{};
             for (const Run& r : runs) {
@@ -665,7 +675,7 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
             return of_runs;
           };
           body_sums = sumOf(t.runs);
-          const int ring_cells = sumOf(t.hull_runs)[kOccupiedCells] - body_sums[kOccupiedCells];
+          const int ring_cells = occupiedOf(sumOf(t.hull_runs)) - occupiedOf(body_sums);
           ring = kRingPenalty * static_cast<float>(ring_cells), ring_counted = true;
         }
       }
@@ -675,7 +685,8 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
       // known cells it has. It prunes where the grid is occupied but too high for the template
       // (furniture).
       if (by_runs && t.cap >= 0 && prune_below > 0.0f &&
-          below(static_cast<float>(body_sums[kCap]) / kScoreUnits - ring, static_cast<float>(body_sums[kSeen]), prune_below))
+          below(static_cast<float>(static_cast<std::int32_t>(body_sums[t.cap])) / kScoreUnits - ring,
+                static_cast<float>(knownOf(body_sums)), prune_below))
         return -1.0f;
     }
     if (!ring_counted) ring = ringPenalty();
@@ -1143,6 +1154,10 @@ BodyMatcher::BodyMatcher(TemplateBank bank, const MatchConfig& config)
     for (int a = 0; a < impl_->angles; ++a) {
       f.push_back(rotateTemplate(t, cell, impl_->theta(a), cell));
       c.push_back(rotateTemplate(t, cell, impl_->theta(a), 2.0f * cell));
+      // The half-resolution prefix sums count a run's cells in 16 bits (knownOf()).
+      if (c.back().hull_cells >= (std::size_t{1} << 16))
+        throw InvalidArgument(fmt::format("template {} is too large: {} cells with its ring at half resolution, "
+                                          "at most 65535", t.name, c.back().hull_cells));
     }
     impl_->fine.push_back(std::move(f));
     impl_->coarse.push_back(std::move(c));
