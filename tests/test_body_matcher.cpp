@@ -308,6 +308,27 @@ TEST(BodyMatcher, AHalfSeenBodyAboveTheBarIsNotSkipped) {
   EXPECT_LT((found[0].center - centre).norm(), 0.5f);
 }
 
+TEST(BodyMatcher, RefusesATemplateTooLargeForItsCounts) {
+  // The half-resolution bound counts a placement's known and occupied cells in 16 bits each: a
+  // template (a custom bank's) of 65,536 or more half-resolution cells with its ring is refused,
+  // one a little under that is taken.
+  const auto square = [](int side) {
+    BodyTemplate t;
+    t.name = "slab";
+    t.cols = t.rows = side;
+    t.height.assign(static_cast<std::size_t>(side) * side, 0.2f);
+    t.length = t.width = 0.02f * static_cast<float>(side);
+    t.head = {0.01f * static_cast<float>(side), 0.0f}, t.feet = -t.head;
+    return t;
+  };
+  MatchConfig config;
+  config.angle_step_deg = 90.0f;  // four rotations: building the bank stays quick
+  // 512 cells a side: 256 at half resolution, 65,536 cells before the ring.
+  EXPECT_THROW((BodyMatcher(TemplateBank{0.02f, {square(512)}}, config)), InvalidArgument);
+  // 480: 240 a side, with a ring of two cells 244 x 244 = 59,536.
+  EXPECT_NO_THROW((BodyMatcher(TemplateBank{0.02f, {square(480)}}, config)));
+}
+
 TEST(TemplateBank, StaturesChooseTheBodies) {
   const TemplateBank tall = makeDefaultTemplateBank(0.02f, std::vector<float>{1.85f});
   const TemplateBank both = makeDefaultTemplateBank(0.02f);
