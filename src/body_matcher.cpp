@@ -158,7 +158,8 @@ struct Pads {
 /// Prefix sums of a level's cells, side by side (see LevelMap::bound_prefix): lanes 0-2 the
 /// caps' sums, lane kCounts the known cells (bits 0-15) and the occupied cells (bits 16-31).
 /// Unsigned, so that sums wrap: a run's sum is the difference of two entries, whose true value
-/// (a cap's, which may be negative, read as std::int32_t) fits.
+/// (a cap's, which may be negative, read as std::int32_t) fits, however far along its row the
+/// entries' own sums have wrapped.
 using PrefixLanes = std::uint32_t __attribute__((vector_size(16)));
 constexpr int kCounts = 3;
 /// The known and the occupied cells of a sum's kCounts lane. Each count of a template's runs is
@@ -964,8 +965,8 @@ void coarseLevel(const LevelMap& f, LevelMap& m, bool vectorized = true) {
   // Eight coarse cells at a time where both fine rows and all sixteen fine cells are there, as
   // the scalar loop below works them out: the counts of each kind from byte flags summed in
   // pairs (a 16-bit lane holds two neighbouring fine cells), the heights' maximum in the
-  // scalar's order with std::max's choice (maxOf). About a third of the level's cells
-  // otherwise took a tenth of building it on a LiDAR scan.
+  // scalar's order with std::max's choice (maxOf). Callgrind, 3 frames: 128 beams 283.4 ->
+  // 280.8 M instructions, paper16 140.6 -> 139.9 M.
   const auto pairSums = [](Bytes flags) {  // per 16-bit lane, its two bytes' sum
     WideLanes w;
     std::memcpy(&w, &flags, sizeof w);
