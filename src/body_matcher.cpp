@@ -105,7 +105,6 @@ struct Rotated {
   std::vector<float> h;             // expected height of each block's cells [m]
   std::vector<std::uint8_t> slice;  // ... and its kSliceLength slice along the long axis
   std::size_t cells = 0;            // body cells
-  std::size_t hull_cells = 0;       // cells of the body and its ring
   int slices = 0;
   int slice_min_cells = 1;  // occupied cells that make a slice count
   // Bounding box of the cells read (a block's unused lanes included).
@@ -443,7 +442,6 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   // count: its occupied cells are the hull's less the body's (the ring is the hull less the body).
   out.runs = runsOf(body);
   out.hull_runs = runsOf(near);
-  for (const Run& r : out.hull_runs) out.hull_cells += static_cast<std::size_t>(r.length);
   std::vector<std::uint8_t> ring_cells(canvas_cells);  // the ring: near the body, not on it
   for (std::size_t i = 0; i < canvas_cells; ++i) ring_cells[i] = near[i] & (body[i] ^ 1);
   std::size_t cells = 0, unused = 0;
@@ -995,7 +993,8 @@ void coarseLevel(const LevelMap& f, LevelMap& m, bool vectorized = true) {
       kinds(s1 + fx, occ, fr, hidden);
       const auto all = [](std::uint8_t v) { return WideLanes{} + static_cast<std::int16_t>(v); };
       const WideLanes state = occ > 0 ? all(kOccupied) : fr >= 2 ? all(kFree) : hidden > 0 ? all(kOccluded) : all(kUnknown);
-      for (int k = 0; k < kWideLanes; ++k) st[x + k] = static_cast<std::uint8_t>(state[k]);
+      const detail::HalfBytes bytes = __builtin_convertvector(state, detail::HalfBytes);
+      std::memcpy(st + x, &bytes, sizeof bytes);
       for (int q = 0; q < kWideLanes; q += kLanes) {
         // Fine cells fx + 2q .. fx + 2q + 7 of each row: their even and odd ones.
         const auto evenOdd = [&](const float* h, Lanes& even, Lanes& odd) {
@@ -1156,9 +1155,11 @@ BodyMatcher::BodyMatcher(TemplateBank bank, const MatchConfig& config)
       f.push_back(rotateTemplate(t, cell, impl_->theta(a), cell));
       c.push_back(rotateTemplate(t, cell, impl_->theta(a), 2.0f * cell));
       // The half-resolution prefix sums count a run's cells in 16 bits (knownOf()).
-      if (c.back().hull_cells >= (std::size_t{1} << 16))
+      std::size_t hull_cells = 0;  // of the body and its ring
+      for (const Run& r : c.back().hull_runs) hull_cells += static_cast<std::size_t>(r.length);
+      if (hull_cells >= (std::size_t{1} << 16))
         throw InvalidArgument(fmt::format("template {} is too large: {} cells with its ring at half resolution, "
-                                          "at most 65535", t.name, c.back().hull_cells));
+                                          "at most 65535", t.name, hull_cells));
     }
     impl_->fine.push_back(std::move(f));
     impl_->coarse.push_back(std::move(c));
