@@ -9,6 +9,9 @@ ground:
   # 10.9 deg, precision 0.935 -> 0.927 and 0.927 -> 0.948; 2.5 cm changed nothing more).
   distance_threshold: 0.03
   noise_growth: 0       # range noise does not grow with the square of range
+  # The refit's sample of 20000, not the camera's 10000: with the 3 cm band the plane must be
+  # finer (10000 on the seed 9100 lidar scans: precision 0.942 -> 0.920, recall 0.936 -> 0.930).
+  refit_size: 20000
 grid:
   cell_size: 0.02
   max_range: 12.0

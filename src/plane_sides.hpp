@@ -1,6 +1,6 @@
 // Which points of a set lie within, beyond or under a plane's ground band, four at a time: the
 // ground stage's refits and its count of points under a candidate floor test every point of its
-// 20,000-point sample against each candidate plane.
+// sample (ground.refit_size points) against each candidate plane.
 #pragma once
 
 #include <algorithm>

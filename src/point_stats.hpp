@@ -21,7 +21,7 @@ auto meanAndScatter(const Range& points) {
   for (const auto& p : points) mean += p.template cast<double>(), ++n;
   mean /= static_cast<double>(n);
   // The upper triangle only, one running sum per entry (the same sums, in the same order, as
-  // adding q q^T: the ground stage refits planes on 20,000 points several times per frame).
+  // adding q q^T: the ground stage refits planes on 10,000-20,000 points several times per frame).
   std::array<double, D*(D + 1) / 2> sums{};
   for (const auto& p : points) {
     const Vec q = p.template cast<double>() - mean;

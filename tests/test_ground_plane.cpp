@@ -134,7 +134,7 @@ TEST(EstimateGroundPlane, EmptyCloudHasNoGround) {
 }
 
 TEST(EstimateGroundPlane, SubsampleAgreesWithScoringEveryPoint) {
-  // The fast path scores hypotheses on a 4096-point subsample and refits on 20000 points; the
+  // The fast path scores hypotheses on a 4096-point subsample and refits on 10000 points; the
   // exact computation uses every finite point for both. A cluttered VGA scene, noise and all.
   std::vector<Point3f> cloud;
   {

@@ -26,7 +26,11 @@ struct GroundConfig {
   float min_ground_fraction = 0.02f;  ///< least share of valid points on the floor [0..1]
   int min_ground_points = 200;        ///< least number of floor points
   int sample_size = 4096;   ///< points that score each hypothesis (a seeded subsample) [count]
-  int refit_size = 20000;   ///< points the least-squares refit and the floor test use [count]
+  /// Points the least-squares refit and the floor test use [count]. 10000 for a camera's
+  /// frame (20000 cost a VGA frame 8 % more instructions and changed no held-out figure beyond
+  /// 1 mm of centre error); a LiDAR preset keeps 20000: its thin ground band needs the finer
+  /// plane (10000 cost the seed 9100 scans 2.2 points of precision).
+  int refit_size = 10000;
   float normal_voxel_size = 0.15f;  ///< voxel for the local-normal prefilter [m]
   int max_planes = 3;       ///< admissible planes compared before choosing the floor
   std::uint64_t seed = 1;   ///< seed of the random sampling: same seed, same plane
