@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "gppc/scan_surface.hpp"
+#include "ground_estimate.hpp"
 #include "rasterize_above_ground.hpp"
 
 namespace gppc {
@@ -36,7 +37,10 @@ DetectionResult Detector::detect(const CloudView& cloud) const {
   const auto start = Clock::now();
 
   auto t = Clock::now();
-  result.ground = estimateGroundPlane(cloud, config_.ground);
+  // Without the count of the cloud's finite points where the plane does not need it: the
+  // rasterization below counts them in its pass over every point.
+  detail::GroundEstimate ground = detail::estimateGround(cloud, config_.ground, false);
+  result.ground = std::move(ground.result);
   result.timing_ms.ground = msSince(t);
   if (!result.ground.found) {
     result.timing_ms.total = msSince(start);
@@ -50,6 +54,7 @@ DetectionResult Detector::detect(const CloudView& cloud) const {
       detail::rasterizeAboveGround(cloud, result.ground.plane, config_.ground, config_.projection,
                                    config_.grid);
   result.ground_inliers = raster.ground_inliers;
+  if (!ground.finite_counted) result.ground.valid_points = raster.finite_points;
   result.frame = raster.frame;
   result.grid = std::move(raster.grid);
   result.timing_ms.project = msSince(t);

@@ -1,9 +1,12 @@
 #include "gppc/ground_plane.hpp"
 
+#include "ground_estimate.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <utility>
 #include <vector>
@@ -162,32 +165,38 @@ struct GroundScratch {
 };
 
 /// A seeded systematic subsample of the finite points, about `target` of them, into `sample`.
-void subsampleFinite(std::span<const Point3f> points, int target, std::uint64_t seed,
-                     int& valid_count, std::vector<Point3f>& sample) {
+void subsampleFinite(std::span<const Point3f> points, int target, std::uint64_t seed, std::vector<Point3f>& sample) {
   const std::size_t n = points.size();
   const std::size_t step = std::max<std::size_t>(1, n / std::max(1, target));
   detail::Rng rng(seed ^ 0x5bd1e995u);
   const std::size_t phase = step > 1 ? rng.below(static_cast<std::uint32_t>(step)) : 0;
   sample.clear();
   sample.reserve(n / step + 1);
-  // Two passes: the count over every point without a branch (x * 0 is 0 exactly when x is
-  // finite), then the sample's indices only.
-  int valid = 0;
-  std::size_t k = 0;
-  // Four points at a time, without a branch.
-  const float* xyz = n ? points.data()->data() : nullptr;
-  static_assert(sizeof(Point3f) == 3 * sizeof(float));
-  detail::LaneMask valid_lanes{};
-  for (; k + detail::kLanes <= n; k += detail::kLanes) {
-    detail::Lanes x, y, z;
-    detail::loadPoints(xyz + 3 * k, x, y, z);
-    valid_lanes -= detail::finiteLanes(x, y, z);  // a true comparison is -1
-  }
-  valid = valid_lanes[0] + valid_lanes[1] + valid_lanes[2] + valid_lanes[3];
-  for (; k < n; ++k) valid += isFinite(points[k]);
-  valid_count = valid;
   for (std::size_t i = phase; i < n; i += step)
     if (isFinite(points[i])) sample.push_back(points[i]);
+}
+
+/// The finite points among `points`, four at a time without a branch; once `enough` are
+/// counted, at least that many (the count stops at the end of a stretch of 4096 points).
+int countFinite(std::span<const Point3f> points, int enough = std::numeric_limits<int>::max()) {
+  static_assert(sizeof(Point3f) == 3 * sizeof(float));
+  const std::size_t n = points.size();
+  const float* xyz = n ? points.data()->data() : nullptr;
+  constexpr std::size_t kStretch = 4096;
+  int valid = 0;
+  std::size_t k = 0;
+  while (k + detail::kLanes <= n && valid < enough) {
+    detail::LaneMask valid_lanes{};
+    for (const std::size_t end = std::min(n, k + kStretch); k + detail::kLanes <= end; k += detail::kLanes) {
+      detail::Lanes x, y, z;
+      detail::loadPoints(xyz + 3 * k, x, y, z);
+      valid_lanes -= detail::finiteLanes(x, y, z);  // a true comparison is -1
+    }
+    valid += valid_lanes[0] + valid_lanes[1] + valid_lanes[2] + valid_lanes[3];
+  }
+  if (valid >= enough) return valid;
+  for (; k < n; ++k) valid += isFinite(points[k]);
+  return valid;
 }
 
 /// Points whose surrounding voxel is a planar patch facing `up` within the tilt bound: the
@@ -284,20 +293,41 @@ void seededSubset(const std::vector<Point3f>& points, int target, std::uint64_t 
 
 }  // namespace
 
-GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& config) {
-  GroundResult result;
+namespace detail {
+
+GroundEstimate estimateGround(const CloudView& cloud, const GroundConfig& config, bool count_finite_points) {
+  GroundEstimate estimate;
+  GroundResult& result = estimate.result;
   thread_local GroundScratch scratch;
   std::vector<Point3f>& sample = scratch.sample;
-  subsampleFinite(cloud.points, config.refit_size, config.seed, result.valid_points, sample);
+  subsampleFinite(cloud.points, config.refit_size, config.seed, sample);
   result.sampled_points = static_cast<int>(sample.size());
-  if (result.valid_points == 0) {
-    result.reason = "the cloud has no finite points";
-    return result;
-  }
-  if (sample.size() < 3) {
-    result.reason = "too few finite points for a plane";
-    return result;
-  }
+  // The support needed below depends on the finite points' count only while it is under
+  // min_ground_points / min_ground_fraction (then the absolute count, scaled, is the larger
+  // term): past that, the count can stop, and the detector's next pass, which reads every point
+  // anyway, gives the whole of it. On a VGA frame the count is a pass over 3.7 MB of points.
+  const double fraction_term = config.min_ground_fraction * static_cast<double>(sample.size());
+  const double past = std::ceil(config.min_ground_points / std::max(1e-9, static_cast<double>(config.min_ground_fraction))) + 1.0;
+  const int enough = count_finite_points || past >= std::numeric_limits<int>::max() ? std::numeric_limits<int>::max()
+                                                                                   : static_cast<int>(past);
+  result.valid_points = countFinite(cloud.points, enough);
+  // A count stopped early is a lower bound c of the whole count v: the absolute term with v is
+  // at most the term with c (rounding keeps the order), so if that is under the fraction term,
+  // the support is the fraction term's whatever v is.
+  const auto absolute_term = [&](int valid) {
+    return config.min_ground_points * (static_cast<double>(sample.size()) / valid);
+  };
+  if (result.valid_points >= enough && !(sample.empty() || absolute_term(result.valid_points) <= fraction_term))
+    result.valid_points = countFinite(cloud.points);
+  estimate.finite_counted = result.valid_points < enough;
+  // A result without a floor is returned with its count whole (the detector has no next pass).
+  const auto failed = [&](const char* reason) {
+    if (!estimate.finite_counted) result.valid_points = countFinite(cloud.points), estimate.finite_counted = true;
+    result.reason = reason;
+    return estimate;
+  };
+  if (result.valid_points == 0) return failed("the cloud has no finite points");
+  if (sample.size() < 3) return failed("too few finite points for a plane");
   const Eigen::Vector3f up = Eigen::Vector3f(config.up[0], config.up[1], config.up[2]).normalized();
   const float min_cos = std::cos(config.max_tilt_deg * static_cast<float>(M_PI) / 180.0f);
 
@@ -310,10 +340,8 @@ GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& con
 
   // Support needed, in sample points: the share of valid points, and the absolute count scaled
   // by the sampling ratio.
-  const double scale = static_cast<double>(sample.size()) / result.valid_points;
-  const int min_support = std::max(
-      3, static_cast<int>(std::ceil(std::max(config.min_ground_fraction * static_cast<double>(sample.size()),
-                                             config.min_ground_points * scale))));
+  const int min_support =
+      std::max(3, static_cast<int>(std::ceil(std::max(fraction_term, absolute_term(result.valid_points)))));
 
   struct Candidate {
     Plane plane;
@@ -372,10 +400,7 @@ GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& con
     // The next search runs on the points this plane does not explain (removed above).
   }
   result.candidates = static_cast<int>(candidates.size());
-  if (candidates.empty()) {
-    result.reason = "no plane within the tilt bound has enough support";
-    return result;
-  }
+  if (candidates.empty()) return failed("no plane within the tilt bound has enough support");
   // Among the planes with (almost) nothing below them, the best supported is the floor: a
   // table top or a box lid has the floor under it, and a plane through a body has the floor
   // around and under it. The tolerance absorbs noise and the odd point under a glossy floor.
@@ -393,7 +418,13 @@ GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& con
   result.found = true;
   result.plane = floor->plane;
   result.sampled_inliers = floor->support;
-  return result;
+  return estimate;
+}
+
+}  // namespace detail
+
+GroundResult estimateGroundPlane(const CloudView& cloud, const GroundConfig& config) {
+  return detail::estimateGround(cloud, config, true).result;
 }
 
 }  // namespace gppc

@@ -80,15 +80,19 @@ struct Target {
 /// seen, an obstacle its cell occupied and its height. The kept lanes' cells are inside the
 /// target (the caller sizes it); the others (NaN, far away) take lattice cell (0, 0), so that
 /// no lane converts a value an int cannot hold, and mark nothing.
+struct PassCounts {
+  int ground_inliers = 0;  // points within the ground band
+  int finite = 0;          // points with three finite coordinates
+};
 template <bool kBounds, bool kMark>
-std::pair<CellBounds, int> pass(const CloudView& cloud, const Coefficients& c, float inv_cell,
-                                const Target& to) {
+std::pair<CellBounds, PassCounts> pass(const CloudView& cloud, const Coefficients& c, float inv_cell,
+                                       const Target& to) {
   const Lanes inv = broadcast(inv_cell);
   const Lanes none_lo = broadcast(std::numeric_limits<float>::max());
   const Lanes none_hi = broadcast(std::numeric_limits<float>::lowest());
   // The bounds of u / cell before the floor (the least floor is the floor of the least).
   Lanes lo_c = none_lo, lo_r = none_lo, hi_c = none_hi, hi_r = none_hi;
-  LaneMask floor_count{};
+  LaneMask floor_count{}, finite_count{};
   const LaneMask col0 = LaneMask{} + to.col0, row0 = LaneMask{} + to.row0;
   static_assert(sizeof(Point3f) == 3 * sizeof(float));
   const float* xyz = cloud.points.empty() ? nullptr : cloud.points.data()->data();
@@ -96,6 +100,7 @@ std::pair<CellBounds, int> pass(const CloudView& cloud, const Coefficients& c, f
     const Classified p = classify(x, y, z, c);
     const LaneMask kept = p.floor | p.above;
     floor_count -= p.floor;  // a true lane is -1
+    finite_count -= finiteLanes(x, y, z);  // the padding's NaN points are not
     if constexpr (kMark) {
       if (laneBits(kept) == 0) return;
     }
@@ -126,17 +131,17 @@ std::pair<CellBounds, int> pass(const CloudView& cloud, const Coefficients& c, f
     }
   });
   CellBounds b;
-  int inliers = 0;
+  PassCounts counts;
   for (int j = 0; j < kLanes; ++j) {
     b.lo_c = std::min(b.lo_c, lo_c[j]), b.hi_c = std::max(b.hi_c, hi_c[j]);
     b.lo_r = std::min(b.lo_r, lo_r[j]), b.hi_r = std::max(b.hi_r, hi_r[j]);
-    inliers += floor_count[j];
+    counts.ground_inliers += floor_count[j], counts.finite += finite_count[j];
   }
   if (!b.empty()) {
     b.lo_c = std::floor(b.lo_c), b.hi_c = std::floor(b.hi_c);
     b.lo_r = std::floor(b.lo_r), b.hi_r = std::floor(b.hi_r);
   }
-  return {b, inliers};
+  return {b, counts};
 }
 
 /// free = seen and not occupied, sixteen cells at a time (a LiDAR's grid has over a million).
@@ -202,9 +207,9 @@ Canvas& canvasOf(int reach) {
 
 /// Pass 1 finds the extent, pass 2 marks the grid itself.
 GridMap inTwoPasses(const CloudView& cloud, const Coefficients& c, float inv_cell,
-                    const GridConfig& config, float sensor_height, int& ground_inliers) {
-  const auto [bounds, inliers] = pass<true, false>(cloud, c, inv_cell, Target{});
-  ground_inliers = inliers;
+                    const GridConfig& config, float sensor_height, PassCounts& counts) {
+  const auto [bounds, first_counts] = pass<true, false>(cloud, c, inv_cell, Target{});
+  counts = first_counts;
   GridMap g = gridSpanning(bounds, config, sensor_height);
   if (g.occupied.empty()) return g;
   pass<false, true>(cloud, c, inv_cell,
@@ -217,13 +222,13 @@ GridMap inTwoPasses(const CloudView& cloud, const Coefficients& c, float inv_cel
 /// One pass into the canvas, then the grid's cells copied out of it and cleared.
 GridMap throughCanvas(const CloudView& cloud, const Coefficients& c, float inv_cell,
                       const GridConfig& config, float sensor_height, Canvas& canvas,
-                      int& ground_inliers) {
+                      PassCounts& counts) {
   const int reach = canvas.reach, width = canvas.width;
-  const auto [bounds, inliers] =
+  const auto [bounds, pass_counts] =
       pass<true, true>(cloud, c, inv_cell,
                        Target{canvas.occupied.get(), canvas.seen.get(), canvas.max_height.get(),
                               -reach, -reach, width});
-  ground_inliers = inliers;
+  counts = pass_counts;
   if (bounds.empty()) return gridSpanning(bounds, config, sensor_height);
   // Canvas index of lattice cell (col, row).
   const auto canvasAt = [&](int col, int row) {
@@ -275,10 +280,13 @@ RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane
   thread_local std::optional<std::size_t> last_cells;
   const int reach = canvasReach(grid.max_range, inv_cell);
   const bool auto_one_pass = last_cells ? *last_cells <= cloud.points.size() : cloud.organized();
+  PassCounts counts;
   if (reach > 0 && (way == RasterWay::kCanvas || (way == RasterWay::kAuto && auto_one_pass)))
-    result.grid = throughCanvas(cloud, c, inv_cell, grid, plane.offset, canvasOf(reach), result.ground_inliers);
+    result.grid = throughCanvas(cloud, c, inv_cell, grid, plane.offset, canvasOf(reach), counts);
   else
-    result.grid = inTwoPasses(cloud, c, inv_cell, grid, plane.offset, result.ground_inliers);
+    result.grid = inTwoPasses(cloud, c, inv_cell, grid, plane.offset, counts);
+  result.ground_inliers = counts.ground_inliers;
+  result.finite_points = counts.finite;
   last_cells = static_cast<std::size_t>(result.grid.cols) * result.grid.rows;
   return result;
 }

@@ -11,6 +11,7 @@ struct RasterizedGround {
   GroundFrame frame;
   GridMap grid;
   int ground_inliers = 0;  ///< points within the ground band, as ProjectionResult counts them
+  int finite_points = 0;   ///< points with three finite coordinates (GroundResult::valid_points)
 };
 
 /// How rasterizeAboveGround() goes about it; every way gives the same grid.

@@ -22,6 +22,7 @@ target_include_directories(test_morphology PRIVATE ${PROJECT_SOURCE_DIR}/src)  #
 gppc_test(test_scan_angles)
 target_include_directories(test_scan_angles PRIVATE ${PROJECT_SOURCE_DIR}/src)
 gppc_test(test_detector)
+target_include_directories(test_detector PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the ground stage as the detector runs it
 gppc_test(test_sim)
 gppc_test(test_mesh)
 gppc_test(test_eval)

@@ -3,9 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "gppc/detector.hpp"
 #include "gppc/sim/generate.hpp"
+#include "ground_estimate.hpp"
 
 using namespace gppc;
 
@@ -87,4 +89,54 @@ TEST(Detector, EmptyCloudIsNoGroundNotACrash) {
   const DetectionResult r = detect({});
   EXPECT_FALSE(r.ground.found);
   EXPECT_TRUE(r.casualties.empty());
+}
+
+TEST(Detector, CountsTheFinitePointsAsTheGroundStageDoes) {
+  // The detector's ground stage stops counting the cloud's finite points once the plane does not
+  // depend on the count, and takes the whole count from the rasterization's pass: the result must
+  // be estimateGroundPlane()'s, field for field, with points NaN or infinite in one coordinate.
+  const Detector detector;
+  const auto same = [&](const std::vector<Point3f>& points, int width, int height, const char* what) {
+    const CloudView view{points, width, height};
+    const GroundResult exact = estimateGroundPlane(view, detector.config().ground);
+    const DetectionResult r = detector.detect(view);
+    EXPECT_EQ(r.ground.found, exact.found) << what;
+    EXPECT_EQ(r.ground.valid_points, exact.valid_points) << what;
+    EXPECT_EQ(r.ground.sampled_points, exact.sampled_points) << what;
+    EXPECT_EQ(r.ground.sampled_inliers, exact.sampled_inliers) << what;
+    EXPECT_EQ(r.ground.iterations, exact.iterations) << what;
+    EXPECT_EQ(r.ground.candidates, exact.candidates) << what;
+    EXPECT_EQ(r.ground.reason, exact.reason) << what;
+    if (exact.found) {
+      EXPECT_EQ(r.ground.plane.normal, exact.plane.normal) << what;
+      EXPECT_EQ(r.ground.plane.offset, exact.plane.offset) << what;
+    }
+    return exact.valid_points;
+  };
+  const sim::Sample s = sim::generateScene("paper16", 2, 4242);
+  std::vector<Point3f> dense = s.cloud.points;
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  for (std::size_t i = 0; i < dense.size(); i += 97) dense[i].x() = inf;
+  for (std::size_t i = 5; i < dense.size(); i += 89) dense[i].y() = nan;
+  for (std::size_t i = 7; i < dense.size(); i += 83) dense[i] = Point3f::Constant(nan);
+  const auto finite = [](const std::vector<Point3f>& points) {  // the oracle, point by point
+    return static_cast<int>(std::count_if(points.begin(), points.end(), [](const Point3f& p) { return p.allFinite(); }));
+  };
+  const int dense_count = same(dense, s.cloud.width, s.cloud.height, "dense");
+  EXPECT_EQ(dense_count, finite(dense));
+  // ... and its ground stage stopped counting (past min_ground_points / min_ground_fraction).
+  EXPECT_FALSE(detail::estimateGround({dense, s.cloud.width, s.cloud.height}, detector.config().ground, false).finite_counted);
+  // Sparse: fewer finite points than the support's absolute term needs, counted whole.
+  std::vector<Point3f> sparse = s.cloud.points;
+  for (std::size_t i = 0; i < sparse.size(); ++i)
+    if (i % 40 != 0) sparse[i].z() = nan;
+  const int sparse_count = same(sparse, s.cloud.width, s.cloud.height, "sparse");
+  EXPECT_EQ(sparse_count, finite(sparse));
+  EXPECT_LT(sparse_count, 10000);
+  EXPECT_TRUE(detail::estimateGround({sparse, s.cloud.width, s.cloud.height}, detector.config().ground, false).finite_counted);
+  // No floor (a wall facing the camera): the count is whole in the result without a plane.
+  std::vector<Point3f> wall;
+  for (int v = 0; v < 300; ++v)
+    for (int u = 0; u < 200; ++u) wall.emplace_back(0.01f * u - 1.0f, 0.01f * v - 1.5f, u % 31 ? 3.0f : nan);
+  EXPECT_EQ(same(wall, 200, 300, "wall"), 60000 - 300 * 7);
 }
