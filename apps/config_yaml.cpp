@@ -59,6 +59,7 @@ std::vector<Field> fields(DetectorConfig& c) {
       {"match", "max_blob_extent", &m.max_blob_extent, "m"},
       {"match", "join_radius", &m.join_radius, "m"},
       {"match", "occluded_credit", &m.occluded_credit, "0..1"},
+      {"match", "refine_angle_steps", &m.refine_angle_steps, "count"},
       {"match", "template_bank", &m.template_bank, "path; empty: built in (the CLI: data/templates.txt)"},
       {"match", "threads", &m.threads, "count"},
   };

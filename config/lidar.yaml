@@ -20,6 +20,9 @@ scan:
 match:
   # The sensor sees a body's near half; its far half lies in the body's own shadow.
   occluded_credit: 0.3
+  # The refinement turns up to 10 deg from a coarse hypothesis, not the camera's 5: with 5
+  # (refine_angle_steps 1) the seed 9100 scans' precision fell 0.942 -> 0.931.
+  refine_angle_steps: 2
   # Statures 1.85 m only: with the near half seen, a short template fits it as well as a
   # whole-body one, and its centre lands off the body's (seed 5000, 500 lidar scenes).
   template_bank: templates_lidar.txt

@@ -1079,27 +1079,24 @@ struct RefineStep {
   int da, dr, dc, order;
 };
 
-/// The refinement's steps: rotations within one coarse angle stride, positions within one
-/// coarse position stride, nearest first, so that the coarse optimum's neighbourhood sets a
-/// high bar early and later placements are pruned against it. Ties between equal scores go to
-/// the first step in raster order, as if the steps were taken in that order.
+/// The refinement's steps: rotations within `angle_reach` steps of the coarse hypothesis,
+/// positions within one coarse position stride, nearest first, so that the coarse optimum's
+/// neighbourhood sets a high bar early and later placements are pruned against it. Ties between
+/// equal scores go to the first step in raster order, as if the steps were taken in that order.
 /// The half-resolution cell of fine cell coordinate x: where the search, and scoreAt() at
 /// Level::kHalf, place a fine position on the coarse level.
 int halfCellOf(float x) { return static_cast<int>(detail::roundHalfAway(x / 2.0f)); }
 
-const std::vector<RefineStep>& refineSteps() {
-  static const std::vector<RefineStep> steps = [] {
-    const int reach = 2 * kCoarsePositionStride - 1;
-    std::vector<RefineStep> out;
-    for (int da = -kCoarseAngleStride; da <= kCoarseAngleStride; ++da)
-      for (int dr = -reach; dr <= reach; ++dr)
-        for (int dc = -reach; dc <= reach; ++dc) out.push_back({da, dr, dc, static_cast<int>(out.size())});
-    const auto distance = [](const RefineStep& x) { return x.da * x.da * 4 + x.dr * x.dr + x.dc * x.dc; };
-    std::stable_sort(out.begin(), out.end(),
-                     [&](const RefineStep& x, const RefineStep& y) { return distance(x) < distance(y); });
-    return out;
-  }();
-  return steps;
+std::vector<RefineStep> refineSteps(int angle_reach) {
+  const int reach = 2 * kCoarsePositionStride - 1;
+  std::vector<RefineStep> out;
+  for (int da = -angle_reach; da <= angle_reach; ++da)
+    for (int dr = -reach; dr <= reach; ++dr)
+      for (int dc = -reach; dc <= reach; ++dc) out.push_back({da, dr, dc, static_cast<int>(out.size())});
+  const auto distance = [](const RefineStep& x) { return x.da * x.da * 4 + x.dr * x.dr + x.dc * x.dc; };
+  std::stable_sort(out.begin(), out.end(),
+                   [&](const RefineStep& x, const RefineStep& y) { return distance(x) < distance(y); });
+  return out;
 }
 
 }  // namespace
@@ -1113,6 +1110,7 @@ struct BodyMatcher::Impl {
   float max_template_reach = 0.0f;
   std::vector<std::vector<Rotated>> fine;    // [template][angle]
   std::vector<std::vector<Rotated>> coarse;  // [template][angle]
+  std::vector<RefineStep> refine_steps;      // of config.refine_angle_steps
 
   [[nodiscard]] float theta(int a) const { return 2.0f * kPi * static_cast<float>(a) / angles; }
   [[nodiscard]] int wrap(int a) const { return ((a % angles) + angles) % angles; }
@@ -1136,7 +1134,10 @@ BodyMatcher::BodyMatcher(TemplateBank bank, const MatchConfig& config)
         fmt::format("match.angle_step_deg must be in (0, 90], got {}", config.angle_step_deg));
   impl_->bank = std::move(bank);
   impl_->config = config;
+  if (config.refine_angle_steps < 0 || config.refine_angle_steps > 8)
+    throw InvalidArgument(fmt::format("match.refine_angle_steps must be in [0, 8], got {}", config.refine_angle_steps));
   impl_->angles = std::max(4, static_cast<int>(std::lround(360.0f / config.angle_step_deg)));
+  impl_->refine_steps = refineSteps(config.refine_angle_steps);
   const float cell = impl_->bank.cell_size;
   for (const BodyTemplate& t : impl_->bank.templates) {
     std::vector<Eigen::Vector2f> cells;
@@ -1465,7 +1466,7 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   //    furniture whose coarse scores lie between the floor and the threshold (office1's seeds,
   //    0.29-0.30). The comparison set and the seed 9100 reports came out the same.
   Hypothesis winner{-1.0f, 0, 0, 0, 0};
-  const std::vector<RefineStep>& steps = refineSteps();
+  const std::vector<RefineStep>& steps = refine_steps;
   int winner_order = 0;
   for (std::size_t hi = 0; hi < best.size(); ++hi) {
     const Hypothesis& h = best[hi];

@@ -73,6 +73,8 @@ void validate(const DetectorConfig& c) {
           m.join_radius, "in [0, 1) m");
   require(finite(m.occluded_credit) && m.occluded_credit >= 0 && m.occluded_credit <= 1,
           "match.occluded_credit", m.occluded_credit, "in [0, 1]");
+  require(m.refine_angle_steps >= 0 && m.refine_angle_steps <= 8, "match.refine_angle_steps",
+          m.refine_angle_steps, "in [0, 8]");
   require(m.threads >= 1 && m.threads <= 64, "match.threads", m.threads, "in [1, 64]");
 }
 

@@ -83,6 +83,11 @@ TEST(Detector, RejectsAbsurdConfig) {
   c = {};
   c.ground.up = {0, 0, 0};
   EXPECT_THROW(Detector{c}, InvalidArgument);
+  for (const int steps : {-1, 9}) {
+    c = {};
+    c.match.refine_angle_steps = steps;
+    EXPECT_THROW(Detector{c}, InvalidArgument) << steps;
+  }
 }
 
 TEST(Detector, EmptyCloudIsNoGroundNotACrash) {

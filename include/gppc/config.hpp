@@ -74,6 +74,12 @@ struct MatchConfig {
   /// LiDAR sees the near half of a body and nothing behind it; without credit the best
   /// template is a short one over the near half, its centre pulled toward the sensor.
   float occluded_credit = 0.0f;
+  /// Rotation steps the refinement tries on each side of a coarse hypothesis [count]. The
+  /// coarse search steps two rotations (10 deg): 1 covers every rotation within 5 deg of a
+  /// coarse one, 2 lets the refinement turn 10 deg from it. 1 for a camera's frames (2 cost a VGA
+  /// frame 3-5 % more instructions and changed no detection on the seed 5000 comparison
+  /// scenes); the LiDAR preset keeps 2 (1 cost the seed 9100 scans 1.1 points of precision).
+  int refine_angle_steps = 1;
   /// Template bank file written by `gppc templates`; empty: the bank built into the library.
   std::string template_bank;
   int threads = 1;  ///< worker threads for matching; 1: none. Results do not depend on it.
