@@ -75,15 +75,17 @@ struct Target {
   int col0, row0, width;
 };
 
-/// One pass over the cloud: the floor count, with kBounds the lattice cells of the floor and
-/// obstacle points, and with kMark their marks in the target: a floor point marks its cell
-/// seen, an obstacle its cell occupied and its height. The kept lanes' cells are inside the
-/// target (the caller sizes it); the others (NaN, far away) take lattice cell (0, 0), so that
-/// no lane converts a value an int cannot hold, and mark nothing.
+/// What pass() counts.
 struct PassCounts {
   int ground_inliers = 0;  // points within the ground band
   int finite = 0;          // points with three finite coordinates
 };
+
+/// One pass over the cloud: the floor and finite points counted, with kBounds the lattice cells of the floor and
+/// obstacle points, and with kMark their marks in the target: a floor point marks its cell
+/// seen, an obstacle its cell occupied and its height. The kept lanes' cells are inside the
+/// target (the caller sizes it); the others (NaN, far away) take lattice cell (0, 0), so that
+/// no lane converts a value an int cannot hold, and mark nothing.
 template <bool kBounds, bool kMark>
 std::pair<CellBounds, PassCounts> pass(const CloudView& cloud, const Coefficients& c, float inv_cell,
                                        const Target& to) {
