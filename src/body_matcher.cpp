@@ -1079,14 +1079,14 @@ struct RefineStep {
   int da, dr, dc, order;
 };
 
-/// The refinement's steps: rotations within `angle_reach` steps of the coarse hypothesis,
-/// positions within one coarse position stride, nearest first, so that the coarse optimum's
-/// neighbourhood sets a high bar early and later placements are pruned against it. Ties between
-/// equal scores go to the first step in raster order, as if the steps were taken in that order.
 /// The half-resolution cell of fine cell coordinate x: where the search, and scoreAt() at
 /// Level::kHalf, place a fine position on the coarse level.
 int halfCellOf(float x) { return static_cast<int>(detail::roundHalfAway(x / 2.0f)); }
 
+/// The refinement's steps: rotations within `angle_reach` steps of the coarse hypothesis,
+/// positions within one coarse position stride, nearest first, so that the coarse optimum's
+/// neighbourhood sets a high bar early and later placements are pruned against it. Ties between
+/// equal scores go to the first step in raster order, as if the steps were taken in that order.
 std::vector<RefineStep> refineSteps(int angle_reach) {
   const int reach = 2 * kCoarsePositionStride - 1;
   std::vector<RefineStep> out;

@@ -317,9 +317,9 @@ GroundEstimate estimateGround(const CloudView& cloud, const GroundConfig& config
   const auto absolute_term = [&](int valid) {
     return config.min_ground_points * (static_cast<double>(sample.size()) / valid);
   };
-  if (result.valid_points >= enough && !(sample.empty() || absolute_term(result.valid_points) <= fraction_term))
-    result.valid_points = countFinite(cloud.points);
   estimate.finite_counted = result.valid_points < enough;
+  if (!estimate.finite_counted && !(absolute_term(result.valid_points) <= fraction_term))
+    result.valid_points = countFinite(cloud.points), estimate.finite_counted = true;
   // A result without a floor is returned with its count whole (the detector has no next pass).
   const auto failed = [&](const char* reason) {
     if (!estimate.finite_counted) result.valid_points = countFinite(cloud.points), estimate.finite_counted = true;
