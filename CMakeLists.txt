@@ -45,6 +45,17 @@ target_link_libraries(gppc PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
 find_package(Threads REQUIRED)
 target_link_libraries(gppc PRIVATE Threads::Threads)
 gppc_warnings(gppc)
+# The AVX2 kernels, chosen at run time where the CPU has AVX2 (the rest of the library, and
+# the choice, stay baseline x86-64: no -march flag). Without FMA and contraction, so that
+# every lane rounds as the baseline kernels do and both give the same results bit for bit.
+option(GPPC_AVX2_KERNELS "Build the AVX2 kernels that x86-64 CPUs with AVX2 use" ON)
+if(GPPC_AVX2_KERNELS AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$"
+   AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_sources(gppc PRIVATE src/rasterize_avx2.cpp)
+  set_source_files_properties(src/rasterize_avx2.cpp PROPERTIES
+                              COMPILE_OPTIONS "-mavx2;-mno-fma;-ffp-contract=off")
+  target_compile_definitions(gppc PRIVATE GPPC_AVX2_PASS=1)
+endif()
 
 # --- simulator and evaluation: scenes with ground truth, metrics -----------------------------
 add_library(gppc_sim src/sim/mesh.cpp src/sim/render.cpp src/sim/generate.cpp src/eval/evaluate.cpp)

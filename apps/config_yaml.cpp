@@ -62,6 +62,7 @@ std::vector<Field> fields(DetectorConfig& c) {
       {"match", "refine_angle_steps", &m.refine_angle_steps, "count"},
       {"match", "template_bank", &m.template_bank, "path; empty: built in (the CLI: data/templates.txt)"},
       {"match", "threads", &m.threads, "count"},
+      {"compute", "avx2", &c.compute.avx2, "true/false"},
   };
 }
 

@@ -52,7 +52,7 @@ DetectionResult Detector::detect(const CloudView& cloud) const {
   t = Clock::now();
   detail::RasterizedGround raster =
       detail::rasterizeAboveGround(cloud, result.ground.plane, config_.ground, config_.projection,
-                                   config_.grid);
+                                   config_.grid, detail::RasterWay::kAuto, config_.compute.avx2);
   result.ground_inliers = raster.ground_inliers;
   if (!ground.finite_counted) result.ground.valid_points = raster.finite_points;
   result.frame = raster.frame;

@@ -12,139 +12,67 @@
 
 #include "grid_bounds.hpp"
 #include "lanes.hpp"
+#include "raster_pass.hpp"
+
+#define GPPC_RASTER_KERNEL_NS sse2
+#include "raster_kernel.hpp"
 
 namespace gppc::detail {
 
 namespace {
 
-/// The constants of projectAboveGround's per-point arithmetic, one per lane.
-struct Coefficients {
-  Lanes nx, ny, nz, d;      // the plane
-  Lanes ox, oy, oz;         // the frame's origin
-  Lanes ux, uy, uz;         // its u axis
-  Lanes vx, vy, vz;         // its v axis
-  Lanes threshold, growth;  // the ground band t + g r^2
-  Lanes min_h, max_h, max_range2;
-
-  Coefficients(const GroundFrame& f, const GroundConfig& ground, const ProjectionConfig& projection,
-               float max_range)
-      : nx(broadcast(f.plane.normal.x())), ny(broadcast(f.plane.normal.y())),
-        nz(broadcast(f.plane.normal.z())), d(broadcast(f.plane.offset)),
-        ox(broadcast(f.origin.x())), oy(broadcast(f.origin.y())), oz(broadcast(f.origin.z())),
-        ux(broadcast(f.axis_u.x())), uy(broadcast(f.axis_u.y())), uz(broadcast(f.axis_u.z())),
-        vx(broadcast(f.axis_v.x())), vy(broadcast(f.axis_v.y())), vz(broadcast(f.axis_v.z())),
-        threshold(broadcast(ground.distance_threshold)), growth(broadcast(ground.noise_growth)),
-        min_h(broadcast(projection.min_height)), max_h(broadcast(projection.max_height)),
-        max_range2(broadcast(max_range * max_range)) {}
-};
-
-/// Four points as projectAboveGround sees them: height, plane coordinates, and which are
-/// floor and which obstacles (the rest are dropped).
-struct Classified {
-  Lanes h, u, v;
-  LaneMask floor, above;
-};
-
-/// projectAboveGround's tests on four points. Each quantity is the scalar code's, operation
-/// for operation (Eigen 3.4 sums a 3-vector's dot product as a0 b0 + (a1 b1 + a2 b2)), so the
-/// lanes agree with it to the bit and the same points land in the same cells; the
-/// RasterizeAboveGround tests compare the grids exactly and would catch another order.
-[[gnu::always_inline]] inline Classified classify(Lanes x, Lanes y, Lanes z, const Coefficients& c) {
-  Classified r;
-  r.h = (c.nx * x + (c.ny * y + c.nz * z)) + c.d;                  // Plane::signedDistance
-  const Lanes band = c.threshold + c.growth * (x * x + (y * y + z * z));  // groundBand
-  const Lanes qx = x - c.ox, qy = y - c.oy, qz = z - c.oz;                 // GroundFrame::toPlane
-  r.u = c.ux * qx + (c.uy * qy + c.uz * qz);
-  r.v = c.vx * qx + (c.vy * qy + c.vz * qz);
-  // Ordered comparisons are false on NaN, so a point with a NaN coordinate fails both (its h is
-  // NaN), and one with an infinite coordinate fails the range (its u^2 + v^2 is inf or NaN, and
-  // max_range2 is finite): no separate test of finiteness, and a finite point's tests are the
-  // complements of the scalar code's.
-  const LaneMask kept = (r.h >= -band) & (r.u * r.u + r.v * r.v <= c.max_range2);
-  r.floor = kept & (r.h < band);
-  r.above = kept & ~(r.h < band) & ~(r.h < c.min_h) & (r.h <= c.max_h);
-  return r;
-}
-
-/// Where pass() marks cells: arrays of `width` cells a row whose cell (0, 0) is the lattice
-/// cell (col0, row0).
-struct Target {
-  std::uint8_t* occupied;
-  std::uint8_t* seen;
-  float* max_height;
-  int col0, row0, width;
-};
-
-/// What pass() counts.
+/// What the pass counts.
 struct PassCounts {
   int ground_inliers = 0;  // points within the ground band
   int finite = 0;          // points with three finite coordinates
 };
 
-/// One pass over the cloud: the floor and finite points counted, with kBounds the lattice cells of the floor and
-/// obstacle points, and with kMark their marks in the target: a floor point marks its cell
-/// seen, an obstacle its cell occupied and its height. The kept lanes' cells are inside the
-/// target (the caller sizes it); the others (NaN, far away) take lattice cell (0, 0), so that
-/// no lane converts a value an int cannot hold, and mark nothing.
-template <bool kBounds, bool kMark>
-std::pair<CellBounds, PassCounts> pass(const CloudView& cloud, const Coefficients& c, float inv_cell,
-                                       const Target& to) {
-  const Lanes inv = broadcast(inv_cell);
-  const Lanes none_lo = broadcast(std::numeric_limits<float>::max());
-  const Lanes none_hi = broadcast(std::numeric_limits<float>::lowest());
-  // The bounds of u / cell before the floor (the least floor is the floor of the least).
-  Lanes lo_c = none_lo, lo_r = none_lo, hi_c = none_hi, hi_r = none_hi;
-  LaneMask floor_count{}, finite_count{};
-  const LaneMask col0 = LaneMask{} + to.col0, row0 = LaneMask{} + to.row0;
-  static_assert(sizeof(Point3f) == 3 * sizeof(float));
-  const float* xyz = cloud.points.empty() ? nullptr : cloud.points.data()->data();
-  forEachFourPoints(xyz, cloud.points.size(), [&](Lanes x, Lanes y, Lanes z, std::size_t) {
-    const Classified p = classify(x, y, z, c);
-    const LaneMask kept = p.floor | p.above;
-    floor_count -= p.floor;  // a true lane is -1
-    finite_count -= finiteLanes(x, y, z);  // the padding's NaN points are not
-    if constexpr (kMark) {
-      if (laneBits(kept) == 0) return;
-    }
-    const Lanes col = (kept ? p.u : Lanes{}) * inv, row = (kept ? p.v : Lanes{}) * inv;
-    if constexpr (kBounds) {
-      // A dropped lane as all ones, a NaN, which minOf and maxOf pass over (their comparison is
-      // false on it, and they keep the bound).
-      const LaneMask dropped = ~kept;
-      const Lanes kept_col = reinterpret_cast<Lanes>(reinterpret_cast<LaneMask>(col) | dropped);
-      const Lanes kept_row = reinterpret_cast<Lanes>(reinterpret_cast<LaneMask>(row) | dropped);
-      lo_c = minOf(lo_c, kept_col), hi_c = maxOf(hi_c, kept_col);
-      lo_r = minOf(lo_r, kept_row), hi_r = maxOf(hi_r, kept_row);
-    }
-    if constexpr (kMark) {
-      const LaneMask at_col = floorOfLanes(col) - col0;
-      const LaneMask at_row = floorOfLanes(row) - row0;
-      const LaneMask cell = at_row * to.width + at_col;  // under 2^26 cells: no overflow
-      const int floor_bits = laneBits(p.floor), above_bits = laneBits(p.above);
-      for (int j = 0; j < kLanes; ++j) {
-        const auto i = static_cast<std::size_t>(cell[j]);
-        if (floor_bits >> j & 1) {
-          to.seen[i] = 1;
-        } else if (above_bits >> j & 1) {
-          to.occupied[i] = 1;
-          to.max_height[i] = std::max(to.max_height[i], p.h[j]);
-        }
-      }
-    }
-  });
-  CellBounds b;
-  PassCounts counts;
-  for (int j = 0; j < kLanes; ++j) {
-    b.lo_c = std::min(b.lo_c, lo_c[j]), b.hi_c = std::max(b.hi_c, hi_c[j]);
-    b.lo_r = std::min(b.lo_r, lo_r[j]), b.hi_r = std::max(b.hi_r, hi_r[j]);
-    counts.ground_inliers += floor_count[j], counts.finite += finite_count[j];
-  }
-  if (!b.empty()) {
-    b.lo_c = std::floor(b.lo_c), b.hi_c = std::floor(b.hi_c);
-    b.lo_r = std::floor(b.lo_r), b.hi_r = std::floor(b.hi_r);
-  }
-  return {b, counts};
+/// The baseline lanes: four floats (SSE2 on x86-64, NEON on ARM).
+
+struct Lanes4 {
+  static constexpr int kWidth = kLanes;
+  using F = Lanes;
+  using I = LaneMask;
+  [[gnu::always_inline]] static void load(const float* xyz, F& x, F& y, F& z) { loadPoints(xyz, x, y, z); }
+  [[gnu::always_inline]] static int bits(I m) { return laneBits(m); }
+};
+
+/// The pass's constants for the frame, the band, the kept heights and range, and the cell.
+RasterScalars scalarsOf(const GroundFrame& f, const GroundConfig& ground, const ProjectionConfig& projection,
+                        float max_range, float inv_cell) {
+  return {f.plane.normal.x(), f.plane.normal.y(), f.plane.normal.z(), f.plane.offset,
+          f.origin.x(),       f.origin.y(),       f.origin.z(),
+          f.axis_u.x(),       f.axis_u.y(),       f.axis_u.z(),
+          f.axis_v.x(),       f.axis_v.y(),       f.axis_v.z(),
+          ground.distance_threshold, ground.noise_growth,
+          projection.min_height, projection.max_height, max_range * max_range, inv_cell};
 }
+
+/// The per-point pass of raster_kernel.hpp over the cloud, by the instruction set asked for,
+/// and its bounds as lattice cells.
+struct Pass {
+  const CloudView& cloud;
+  RasterScalars scalars;
+  bool avx2;
+
+  template <bool kBounds, bool kMark>
+  std::pair<CellBounds, PassCounts> run(const RasterTarget& to) const {
+    static_assert(sizeof(Point3f) == 3 * sizeof(float));
+    const float* xyz = cloud.points.empty() ? nullptr : cloud.points.data()->data();
+    RasterPassResult r;
+#if defined(GPPC_AVX2_PASS)
+    if (avx2) rasterPassAvx2(xyz, cloud.points.size(), scalars, to, kBounds, kMark, r);
+    else
+#endif
+      sse2::pass<Lanes4, kBounds, kMark>(xyz, cloud.points.size(), scalars, to, r);
+    CellBounds b;
+    if (r.lo_c <= r.hi_c) {
+      b.lo_c = std::floor(r.lo_c), b.hi_c = std::floor(r.hi_c);
+      b.lo_r = std::floor(r.lo_r), b.hi_r = std::floor(r.hi_r);
+    }
+    return {b, PassCounts{r.ground_inliers, r.finite}};
+  }
+};
 
 /// free = seen and not occupied, sixteen cells at a time (a LiDAR's grid has over a million).
 void freeWhereSeen(std::uint8_t* seen, const std::uint8_t* occupied, std::size_t cells) {
@@ -208,27 +136,23 @@ Canvas& canvasOf(int reach) {
 }
 
 /// Pass 1 finds the extent, pass 2 marks the grid itself.
-GridMap inTwoPasses(const CloudView& cloud, const Coefficients& c, float inv_cell,
-                    const GridConfig& config, float sensor_height, PassCounts& counts) {
-  const auto [bounds, first_counts] = pass<true, false>(cloud, c, inv_cell, Target{});
+GridMap inTwoPasses(const Pass& pass, const GridConfig& config, float sensor_height, PassCounts& counts) {
+  const auto [bounds, first_counts] = pass.run<true, false>(RasterTarget{});
   counts = first_counts;
   GridMap g = gridSpanning(bounds, config, sensor_height);
   if (g.occupied.empty()) return g;
-  pass<false, true>(cloud, c, inv_cell,
-                    Target{g.occupied.data(), g.free.data(), g.max_height.data(),
+  pass.run<false, true>(RasterTarget{g.occupied.data(), g.free.data(), g.max_height.data(),
                            bounds.firstCol(), bounds.firstRow(), g.cols});
   freeWhereSeen(g.free.data(), g.occupied.data(), g.free.size());
   return g;
 }
 
 /// One pass into the canvas, then the grid's cells copied out of it and cleared.
-GridMap throughCanvas(const CloudView& cloud, const Coefficients& c, float inv_cell,
-                      const GridConfig& config, float sensor_height, Canvas& canvas,
+GridMap throughCanvas(const Pass& pass, const GridConfig& config, float sensor_height, Canvas& canvas,
                       PassCounts& counts) {
   const int reach = canvas.reach, width = canvas.width;
   const auto [bounds, pass_counts] =
-      pass<true, true>(cloud, c, inv_cell,
-                       Target{canvas.occupied.get(), canvas.seen.get(), canvas.max_height.get(),
+      pass.run<true, true>(RasterTarget{canvas.occupied.get(), canvas.seen.get(), canvas.max_height.get(),
                               -reach, -reach, width});
   counts = pass_counts;
   if (bounds.empty()) return gridSpanning(bounds, config, sensor_height);
@@ -270,23 +194,34 @@ GridMap throughCanvas(const CloudView& cloud, const Coefficients& c, float inv_c
 
 }  // namespace
 
+bool avx2PassAvailable() {
+#if defined(GPPC_AVX2_PASS)
+  // libgcc's check includes the operating system's support of the 256-bit registers.
+  static const bool available = __builtin_cpu_supports("avx2");
+  return available;
+#else
+  return false;
+#endif
+}
+
 RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane,
                                       const GroundConfig& ground,
                                       const ProjectionConfig& projection, const GridConfig& grid,
-                                      RasterWay way) {
+                                      RasterWay way, bool allow_avx2) {
   RasterizedGround result;
   result.frame = GroundFrame::fromPlane(plane);
-  const Coefficients c(result.frame, ground, projection, grid.max_range);
   const float inv_cell = inverseCellSize(grid);
+  const Pass pass{cloud, scalarsOf(result.frame, ground, projection, grid.max_range, inv_cell),
+                  allow_avx2 && avx2PassAvailable()};
   // The way, by the thread's previous grid (see Canvas).
   thread_local std::optional<std::size_t> last_cells;
   const int reach = canvasReach(grid.max_range, inv_cell);
   const bool auto_one_pass = last_cells ? *last_cells <= cloud.points.size() : cloud.organized();
   PassCounts counts;
   if (reach > 0 && (way == RasterWay::kCanvas || (way == RasterWay::kAuto && auto_one_pass)))
-    result.grid = throughCanvas(cloud, c, inv_cell, grid, plane.offset, canvasOf(reach), counts);
+    result.grid = throughCanvas(pass, grid, plane.offset, canvasOf(reach), counts);
   else
-    result.grid = inTwoPasses(cloud, c, inv_cell, grid, plane.offset, counts);
+    result.grid = inTwoPasses(pass, grid, plane.offset, counts);
   result.ground_inliers = counts.ground_inliers;
   result.finite_points = counts.finite;
   last_cells = static_cast<std::size_t>(result.grid.cols) * result.grid.rows;

@@ -30,11 +30,14 @@ enum class RasterWay {
 /// (see the README's Speed: on the paper16 frame 33 M instructions for the two stages, 20 for
 /// two passes, 15 for one).
 /// grid.max_range as validate() bounds it (the lanes' cells are converted to int).
+/// The points are read eight at a time with AVX2 where allow_avx2 and the CPU has it
+/// (avx2PassAvailable() in raster_pass.hpp), four at a time otherwise: the same grid either way.
 /// Throws InvalidArgument as buildGridMap does.
 [[nodiscard]] RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane,
                                                     const GroundConfig& ground,
                                                     const ProjectionConfig& projection,
                                                     const GridConfig& grid,
-                                                    RasterWay way = RasterWay::kAuto);
+                                                    RasterWay way = RasterWay::kAuto,
+                                                    bool allow_avx2 = true);
 
 }  // namespace gppc::detail

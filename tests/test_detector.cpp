@@ -8,6 +8,7 @@
 #include "gppc/detector.hpp"
 #include "gppc/sim/generate.hpp"
 #include "ground_estimate.hpp"
+#include "raster_pass.hpp"
 
 using namespace gppc;
 
@@ -71,6 +72,44 @@ TEST(Detector, SameInputSameOutput) {
   ASSERT_EQ(a.casualties.size(), b.casualties.size());
   EXPECT_EQ(a.ground.plane.normal, b.ground.plane.normal);
   for (std::size_t i = 0; i < a.casualties.size(); ++i) EXPECT_EQ(a.casualties[i].center, b.casualties[i].center);
+}
+
+TEST(Detector, TheAvx2KernelsGiveTheBaselineResults) {
+  // compute.avx2 chooses how the work is done, never what comes out: every field of every
+  // detection and the plane the same, to the bit, on camera frames and a LiDAR scan.
+  if (!detail::avx2PassAvailable()) GTEST_SKIP() << "no AVX2 on this CPU (or build): only the baseline kernels run";
+  DetectorConfig wide, base;
+  base.compute.avx2 = false;
+  DetectorConfig lidar;
+  lidar.ground.up = {0, 0, 1}, lidar.ground.noise_growth = 0, lidar.scan.fill_surface = true;
+  DetectorConfig lidar_base = lidar;
+  lidar_base.compute.avx2 = false;
+  const Detector a(wide), b(base), la(lidar), lb(lidar_base);
+  int people = 0;
+  for (const char* protocol : {"paper16", "random", "negatives", "lidar"}) {
+    for (int i = 0; i < 3; ++i) {
+      SCOPED_TRACE(std::string(protocol) + " " + std::to_string(i));
+      const sim::Sample s = sim::generateScene(protocol, i, 6060);
+      const CloudView view{s.cloud.points, s.cloud.width, s.cloud.height};
+      const bool is_lidar = std::string(protocol) == "lidar";
+      const DetectionResult x = (is_lidar ? la : a).detect(view), y = (is_lidar ? lb : b).detect(view);
+      EXPECT_EQ(x.ground.plane.normal, y.ground.plane.normal);
+      EXPECT_EQ(x.ground.plane.offset, y.ground.plane.offset);
+      EXPECT_EQ(x.ground_inliers, y.ground_inliers);
+      EXPECT_EQ(x.grid.occupied, y.grid.occupied);
+      EXPECT_EQ(x.grid.free, y.grid.free);
+      EXPECT_EQ(x.grid.max_height, y.grid.max_height);
+      ASSERT_EQ(x.casualties.size(), y.casualties.size());
+      for (std::size_t k = 0; k < x.casualties.size(); ++k) {
+        EXPECT_EQ(x.casualties[k].score, y.casualties[k].score);
+        EXPECT_EQ(x.casualties[k].center, y.casualties[k].center);
+        EXPECT_EQ(x.casualties[k].head, y.casualties[k].head);
+        EXPECT_EQ(x.casualties[k].feet, y.casualties[k].feet);
+      }
+      people += static_cast<int>(x.casualties.size());
+    }
+  }
+  EXPECT_GE(people, 7);  // the scenes hold people to compare, not only empty results
 }
 
 TEST(Detector, RejectsAbsurdConfig) {

@@ -11,6 +11,7 @@
 #include "gppc/detector.hpp"
 #include "gppc/grid_map.hpp"
 #include "gppc/sim/generate.hpp"
+#include "raster_pass.hpp"
 #include "rasterize_above_ground.hpp"
 
 using namespace gppc;
@@ -130,10 +131,12 @@ void expectSameAsTwoStages(const CloudView& cloud, const Plane& plane, const Det
       projectAboveGround(cloud, plane, c.ground, c.projection, c.grid.max_range);
   const GridMap staged = buildGridMap(p, c.grid);
   using detail::RasterWay;
+  for (const bool avx2 : {false, true})
   for (const RasterWay way : {RasterWay::kCanvas, RasterWay::kTwoPasses, RasterWay::kCanvas}) {
     SCOPED_TRACE(way == RasterWay::kCanvas ? "canvas" : "two passes");
+    SCOPED_TRACE(avx2 ? "AVX2 where the CPU has it" : "baseline SSE2");
     const detail::RasterizedGround r =
-        detail::rasterizeAboveGround(cloud, plane, c.ground, c.projection, c.grid, way);
+        detail::rasterizeAboveGround(cloud, plane, c.ground, c.projection, c.grid, way, avx2);
     EXPECT_EQ(r.ground_inliers, p.ground_inliers);
     EXPECT_EQ(r.frame.origin, p.frame.origin);
     EXPECT_EQ(r.frame.axis_u, p.frame.axis_u);
@@ -247,4 +250,40 @@ TEST(RasterizeAboveGround, IsProjectionThenGridOnEveryKindOfPoint) {
   expectSameAsTwoStages(CloudView{under, 0, 0}, plane, c);
   EXPECT_EQ(detail::rasterizeAboveGround(CloudView{under, 0, 0}, plane, c.ground, c.projection,
                                          c.grid).grid.cols, 0);
+}
+
+TEST(RasterizeAboveGround, TheAvx2PassGivesTheBaselineGridForEveryTailLength) {
+  // Clouds of 1 to 40 points: every length of the padded last block of four and of eight, on
+  // points of every kind (floor, obstacle, too high, under the floor, NaN). The baseline
+  // (four at a time) is checked against the two stages above; here the AVX2 pass must give its
+  // grid and counts exactly.
+  if (!detail::avx2PassAvailable()) GTEST_SKIP() << "no AVX2 on this CPU (or build): only the baseline pass runs";
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<float> xy(-2.0f, 2.0f), height(-0.1f, 0.8f);
+  const Plane plane{Eigen::Vector3f(0.05f, -0.98f, 0.1f).normalized(), 0.9f};
+  const GroundFrame f = GroundFrame::fromPlane(plane);
+  DetectorConfig c;
+  for (std::size_t n = 1; n <= 40; ++n) {
+    SCOPED_TRACE(n);
+    std::vector<Point3f> points;
+    for (std::size_t i = 0; i < n; ++i) {
+      Point3f p = f.toSensor(Eigen::Vector2f(xy(rng), xy(rng)), i % 3 == 0 ? 0.0f : height(rng));
+      if (i % 11 == 5) p.y() = std::nanf("");
+      points.push_back(p);
+    }
+    const CloudView cloud{points, 0, 0};
+    for (const auto way : {detail::RasterWay::kCanvas, detail::RasterWay::kTwoPasses}) {
+      const auto base = detail::rasterizeAboveGround(cloud, plane, c.ground, c.projection, c.grid, way, false);
+      const auto wide = detail::rasterizeAboveGround(cloud, plane, c.ground, c.projection, c.grid, way, true);
+      EXPECT_EQ(wide.ground_inliers, base.ground_inliers);
+      EXPECT_EQ(wide.finite_points, base.finite_points);
+      ASSERT_EQ(wide.grid.cols, base.grid.cols);
+      ASSERT_EQ(wide.grid.rows, base.grid.rows);
+      EXPECT_EQ(wide.grid.origin_u, base.grid.origin_u);
+      EXPECT_EQ(wide.grid.origin_v, base.grid.origin_v);
+      EXPECT_EQ(wide.grid.occupied, base.grid.occupied);
+      EXPECT_EQ(wide.grid.free, base.grid.free);
+      EXPECT_EQ(wide.grid.max_height, base.grid.max_height);
+    }
+  }
 }

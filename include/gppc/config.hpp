@@ -85,12 +85,21 @@ struct MatchConfig {
   int threads = 1;  ///< worker threads for matching; 1: none. Results do not depend on it.
 };
 
+/// How the work is done on this machine; the results do not depend on it.
+struct ComputeConfig {
+  /// Use the AVX2 kernels (eight points a time) where the build has them (x86-64) and the CPU
+  /// runs them, else the baseline ones (SSE2, four a time). Either way the output is the same
+  /// bit for bit; false is for comparing the two, or for ruling the wide kernels out.
+  bool avx2 = true;
+};
+
 struct DetectorConfig {
   GroundConfig ground;
   ProjectionConfig projection;
   GridConfig grid;
   ScanConfig scan;
   MatchConfig match;
+  ComputeConfig compute;
 };
 
 /// Throws gppc::InvalidArgument naming the first absurd value (negative sizes, p outside
