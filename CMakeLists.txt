@@ -28,6 +28,7 @@ endfunction()
 # --- core library: the method, plain Eigen types, no PCL, no ROS, never prints -------------
 add_library(gppc
   src/config.cpp
+  src/cpu_features.cpp
   src/ground_plane.cpp
   src/projection.cpp
   src/grid_map.cpp
@@ -54,7 +55,7 @@ if(GPPC_AVX2_KERNELS AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$"
   target_sources(gppc PRIVATE src/rasterize_avx2.cpp)
   set_source_files_properties(src/rasterize_avx2.cpp PROPERTIES
                               COMPILE_OPTIONS "-mavx2;-mno-fma;-ffp-contract=off")
-  target_compile_definitions(gppc PRIVATE GPPC_AVX2_PASS=1)
+  target_compile_definitions(gppc PRIVATE GPPC_AVX2_KERNELS=1)
 endif()
 
 # --- simulator and evaluation: scenes with ground truth, metrics -----------------------------

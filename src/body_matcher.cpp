@@ -12,7 +12,11 @@
 #include <unordered_map>
 
 #include <fmt/format.h>
+#if defined(GPPC_AVX2_KERNELS)
+#include <immintrin.h>
+#endif
 
+#include "cpu_features.hpp"
 #include "lanes.hpp"
 #include "morphology.hpp"
 #include "point_stats.hpp"
@@ -66,6 +70,11 @@ constexpr float kHeightUnit = 0.001f;  // [m]
 constexpr int kCreditUnits = static_cast<int>(kHeightWeight * kScoreUnits + 0.5f);
 static_assert(kCreditUnits == static_cast<int>(kHeightTolerance / kHeightUnit + 0.5f),
               "a millimetre of height disagreement must cost one unit of credit");
+/// The AVX2 first pass's blocks: sixteen 16-bit cells (firstPassAvx2()).
+constexpr int kWideLanes16 = 16;
+/// The most cells a block reads from its first: a level's arrays and pads hold that many past
+/// every cell a placement can reach.
+constexpr int kReadLanes = kWideLanes16;
 constexpr int kFlushBlocks = 128;  // 16-bit lanes hold this many blocks' sums (128 * 240 < 2^15)
 /// A weight in the first pass's units.
 std::int16_t scoreUnits(float x) { return static_cast<std::int16_t>(detail::roundHalfAway(x * kScoreUnits)); }
@@ -96,6 +105,10 @@ struct Rotated {
   std::vector<Block> wide;
   std::vector<std::int16_t> wide_h;  // expected height of each block's cells [kHeightUnit]
   std::size_t wide_screen_blocks = 0;  // blocks of the screening sample
+  // The same, kWideLanes16 cells a block, for the AVX2 first pass.
+  std::vector<Block> wide16;
+  std::vector<std::int16_t> wide16_h;
+  std::size_t wide16_screen_blocks = 0;
   std::vector<Block> wide_ring;        // the ring
   std::vector<Run> runs;               // the body's runs, for the cap bound and the ring
   std::vector<Run> hull_runs;          // the runs of the body and its ring together
@@ -179,6 +192,7 @@ struct LevelMap {
   /// which placements need the checks): cell (x, y) is at at(x, y).
   std::vector<float> top;       // height where occupied, else kNoHeight
   std::vector<float> occupied;  // 1 where occupied, else 0
+  bool avx2 = false;            // placements sum their first pass with firstPassAvx2()
   // For the first pass, in its units (see kScoreUnits):
   std::vector<std::int16_t> top_units;   // height where occupied, else kNoHeightUnits
   std::vector<std::int16_t> evidence;    // what a body cell here adds to the sum, before the height credit
@@ -214,8 +228,8 @@ void LevelMap::pack(const Pads& pads, bool caps) {
   pad = pads;
   stride = cols + pad.left + pad.right;
   const int padded_rows = rows + pad.top + pad.bottom;
-  // kWideLanes extra cells at the end: the last run's block may read past the last row's margin.
-  const std::size_t size = static_cast<std::size_t>(stride) * padded_rows + kWideLanes;
+  // kReadLanes extra cells at the end: the last run's block may read past the last row's margin.
+  const std::size_t size = static_cast<std::size_t>(stride) * padded_rows + kReadLanes;
   top.assign(size, kNoHeight);
   occupied.assign(size, 0.0f);
   top_units.assign(size, kNoHeightUnits);
@@ -452,6 +466,9 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   out.wide_h.reserve(wide_lanes), out.h.reserve(lanes), out.slice.reserve(lanes);
   blocksOf(out.runs, kWideLanes, out.wide, out.wide_screen_blocks, out.cells,
            [&](std::ptrdiff_t i) { out.wide_h.push_back(i < 0 ? 0 : heightUnits(canvas[i])); });
+  out.wide16_h.reserve(wide_lanes + out.runs.size() * kWideLanes);
+  blocksOf(out.runs, kWideLanes16, out.wide16, out.wide16_screen_blocks, cells,
+           [&](std::ptrdiff_t i) { out.wide16_h.push_back(i < 0 ? 0 : heightUnits(canvas[i])); });
   blocksOf(out.runs, kLanes, out.body, unused, cells, [&](std::ptrdiff_t i) {
     out.h.push_back(i < 0 ? 0.0f : canvas[i]);
     out.slice.push_back(i < 0 ? 0 : slice[i]);
@@ -498,6 +515,77 @@ float reliefOf(const std::array<float, kMaxSlices>& top, const std::array<int, k
   const float spread = 1.4826f * y[used / 2];
   return std::clamp((spread - kFlatRelief) / (kBodyRelief - kFlatRelief), 0.0f, 1.0f);
 }
+
+/// The first pass's sums over some blocks of a placement: whole units, known cells, cells.
+struct FirstPassSums {
+  int units = 0, known = 0, cells = 0;
+};
+
+#if defined(GPPC_AVX2_KERNELS)
+/// The first pass of placementScoreAt() over blocks [from, to) of kWideLanes16 cells (a
+/// Rotated's wide16, their expected heights at expected + kWideLanes16 * i), for a placement
+/// inside its level: cell (dc, dr) of the placement at offset dr * stride + dc from top,
+/// evidence and known. Sixteen cells at a time with AVX2, chosen at run time (avx2Available()),
+/// in whole units like the eight at a time of placementScoreAt(): the same sums exactly. Only
+/// this function is compiled for AVX2, and it calls nothing but intrinsics and inline code.
+using Wide16 = std::int16_t __attribute__((vector_size(32)));
+[[gnu::target("avx2"), gnu::always_inline]] inline Wide16 loadWide16(const std::int16_t* p) {
+  Wide16 v;
+  __builtin_memcpy(&v, p, sizeof v);
+  return v;
+}
+/// The sum of the lanes as 32-bit: pairs by madd, then the eight halves.
+[[gnu::target("avx2"), gnu::always_inline]] inline int sumOfWide16(Wide16 v) {
+  const __m256i pairs = _mm256_madd_epi16(reinterpret_cast<__m256i>(v), _mm256_set1_epi16(1));
+  __m128i q = _mm_add_epi32(_mm256_castsi256_si128(pairs), _mm256_extracti128_si256(pairs, 1));
+  q = _mm_add_epi32(q, _mm_shuffle_epi32(q, 0x4E));
+  q = _mm_add_epi32(q, _mm_shuffle_epi32(q, 0xB1));
+  return _mm_cvtsi128_si32(q);
+}
+
+[[gnu::target("avx2")]] FirstPassSums firstPassAvx2(const Block* blocks, const std::int16_t* expected,
+                                                   std::size_t from, std::size_t to, const std::int16_t* top,
+                                                   const std::int16_t* evidence, const std::int16_t* known,
+                                                   std::ptrdiff_t stride) {
+  using W = Wide16;
+  static constexpr std::int16_t kUsed[kWideLanes16 + 1][kWideLanes16] = {
+      {0},
+      {-1},
+      {-1, -1},
+      {-1, -1, -1},
+      {-1, -1, -1, -1},
+      {-1, -1, -1, -1, -1},
+      {-1, -1, -1, -1, -1, -1},
+      {-1, -1, -1, -1, -1, -1, -1},
+      {-1, -1, -1, -1, -1, -1, -1, -1},
+      {-1, -1, -1, -1, -1, -1, -1, -1, -1},
+      {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1},
+      {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1},
+      {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1},
+      {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1},
+      {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1},
+      {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1},
+      {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1}};
+  const W credit_units = W{} + static_cast<std::int16_t>(kCreditUnits);
+  FirstPassSums sums;
+  for (std::size_t i = from; i < to;) {
+    W sum{}, seen{};
+    for (const std::size_t end = i + kFlushBlocks < to ? i + kFlushBlocks : to; i < end; ++i) {
+      const Block& b = blocks[i];
+      const std::ptrdiff_t at = static_cast<std::ptrdiff_t>(b.dr) * stride + b.dc;
+      const W used = loadWide16(kUsed[b.lanes]);
+      const W d = loadWide16(top + at) - loadWide16(expected + kWideLanes16 * i);
+      const W off = d > -d ? d : -d;
+      const W credit = credit_units - off;
+      sum += used & (loadWide16(evidence + at) + (credit > 0 ? credit : W{}));
+      seen += used & loadWide16(known + at);
+      sums.cells += b.lanes;
+    }
+    sums.units += sumOfWide16(sum), sums.known += sumOfWide16(seen);
+  }
+  return sums;
+}
+#endif
 
 /// Score of a placement; returns a negative value as soon as the score is sure to stay
 /// below `prune_below`.
@@ -624,17 +712,28 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
     //    64, before the cap bound, cost more than the placements it pruned sooner: counted
     //    instructions of matching, office1 1.70 -> 1.61 G, paper16 and LiDAR 1-2 % fewer).
     const WideLanes credit_units = WideLanes{} + static_cast<std::int16_t>(kCreditUnits);
-    const Block* blocks = t.wide.data();
-    const std::int16_t* expected = t.wide_h.data();
+    // Sixteen cells a block with AVX2 (inside the level only: off it the reads are checked
+    // cell by cell), else eight; the same cells in the same rows, the screen's first.
+    const bool avx2 = kInside && m.avx2;
+    const Block* blocks = avx2 ? t.wide16.data() : t.wide.data();
+    const std::int16_t* expected = avx2 ? t.wide16_h.data() : t.wide_h.data();
+    const std::size_t screen_blocks = avx2 ? t.wide16_screen_blocks : t.wide_screen_blocks;
+    const std::size_t total = avx2 ? t.wide16.size() : t.wide.size();
+    const std::size_t chunk = 256 / (avx2 ? kWideLanes16 : kWideLanes);
     float ring = 0.0f;
     bool ring_counted = false;
     const bool screening = screen_below > 0.0f;
-    const std::size_t total = t.wide.size();
-    constexpr std::size_t kChunk = 256 / kWideLanes;
     int sum_units = 0, known_cells = 0, done = 0;  // over the body cells summed so far
     for (std::size_t i = 0; i < total;) {
-      const bool sample_now = screening && i < t.wide_screen_blocks;
-      const std::size_t stop = sample_now ? t.wide_screen_blocks : std::min(total, i + kChunk);
+      const bool sample_now = screening && i < screen_blocks;
+      const std::size_t stop = sample_now ? screen_blocks : std::min(total, i + chunk);
+#if defined(GPPC_AVX2_KERNELS)
+      if (avx2) {
+        const FirstPassSums p = firstPassAvx2(blocks, expected, i, stop, m.top_units.data() + origin,
+                                              m.evidence.data() + origin, m.known.data() + origin, m.stride);
+        sum_units += p.units, known_cells += p.known, done += p.cells, i = stop;
+      }
+#endif
       while (i < stop) {
         WideLanes sum_lanes{}, known_lanes{};
         for (const std::size_t end = std::min(stop, i + kFlushBlocks); i < end; ++i) {
@@ -875,7 +974,7 @@ void throwUnlessFinite(const float* h, int n, int x0, int y) {
 /// it, save for a band along w's edges that no placement reaches (see matchArea()).
 ///
 /// The level's pads (LevelMap::pack()) hold the cells of `read`, the cells that placements may
-/// read (not clipped to the grid), that lie beyond w, and kWideLanes more, a block's unused
+/// read (not clipped to the grid), that lie beyond w, and kReadLanes more, a block's unused
 /// lanes. Pads of the farthest reach on every side made the fine level of a VGA frame 134,000
 /// cells for a window of 28,000, and filling them cost more than most placements.
 void fineLevel(const GridMap& g, float occluded_credit, const Window& w, const Window& read, LevelMap& m) {
@@ -941,7 +1040,7 @@ void fineLevel(const GridMap& g, float occluded_credit, const Window& w, const W
     m.x0 = w.x0, m.y0 = w.y0, m.cols = w.cols(), m.rows = w.rows();
   }
   markNearFree(m, std::max(1, static_cast<int>(std::lround(kNear / g.cell_size))));
-  const auto beyond = [](int by) { return kWideLanes + std::max(0, by); };
+  const auto beyond = [](int by) { return kReadLanes + std::max(0, by); };
   m.pack({beyond(w.x0 - read.x0), beyond(w.y0 - read.y0), beyond(read.x1 - w.x1), beyond(read.y1 - w.y1)});
 }
 
@@ -1104,6 +1203,7 @@ std::vector<RefineStep> refineSteps(int angle_reach) {
 struct BodyMatcher::Impl {
   TemplateBank bank;
   MatchConfig config;
+  bool avx2 = false;  // sum the first pass with firstPassAvx2() (compute.avx2, and the CPU has it)
   int angles = 72;
   std::vector<float> template_axis;          // principal axis of each template [rad]
   std::vector<float> template_reach;         // farthest body cell from the centroid [cells]
@@ -1126,8 +1226,9 @@ struct BodyMatcher::Impl {
                                     const GridMap& g, const Seed& seed) const;
 };
 
-BodyMatcher::BodyMatcher(TemplateBank bank, const MatchConfig& config)
+BodyMatcher::BodyMatcher(TemplateBank bank, const MatchConfig& config, const ComputeConfig& compute)
     : impl_(std::make_unique<Impl>()) {
+  impl_->avx2 = compute.avx2 && detail::avx2Available();
   if (bank.templates.empty()) throw InvalidArgument("the template bank is empty");
   if (!(config.angle_step_deg > 0.0f) || config.angle_step_deg > 90.0f)
     throw InvalidArgument(
@@ -1552,6 +1653,7 @@ std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
   const MatchArea area = matchArea(grid, seeds, margin);
   fineLevel(grid, impl_->config.occluded_credit, area.window, area.read, fine_map);
   coarseLevel(fine_map, coarse_map);
+  fine_map.avx2 = coarse_map.avx2 = impl_->avx2;
 
   std::vector<std::vector<BodyMatch>> per_seed(seeds.size());
   const int threads = std::clamp(impl_->config.threads, 1, 64);
@@ -1601,6 +1703,7 @@ float BodyMatcher::Impl::scoreAt(const GridMap& grid, int t, float rotation, flo
   fineLevel(grid, config.occluded_credit, Window{0, 0, grid.cols, grid.rows},
             Window{-reach, -reach, grid.cols + reach, grid.rows + reach}, fine_map);
   if (half) coarseLevel(fine_map, coarse_map, /*vectorized=*/!reference);
+  fine_map.avx2 = coarse_map.avx2 = avx2;
   const int a = wrap(static_cast<int>(std::lround(rotation / (2.0f * kPi) * angles)));
   const Rotated& rt = (half ? coarse : fine).at(static_cast<std::size_t>(t)).at(static_cast<std::size_t>(a));
   // The search's own rounding to a coarse cell.

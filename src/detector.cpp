@@ -30,7 +30,7 @@ TemplateBank loadBank(const DetectorConfig& config) {
 }  // namespace
 
 Detector::Detector(DetectorConfig config)
-    : config_((validate(config), std::move(config))), matcher_(loadBank(config_), config_.match) {}
+    : config_((validate(config), std::move(config))), matcher_(loadBank(config_), config_.match, config_.compute) {}
 
 DetectionResult Detector::detect(const CloudView& cloud) const {
   DetectionResult result;

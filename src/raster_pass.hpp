@@ -37,11 +37,8 @@ struct RasterPassResult {
   int ground_inliers, finite;
 };
 
-/// Whether this build has the AVX2 pass and this CPU (and its operating system) runs it.
-[[nodiscard]] bool avx2PassAvailable();
-
 /// The pass eight points at a time with AVX2 (rasterize_avx2.cpp), with the bounds and with
-/// the marks as asked. Only where avx2PassAvailable().
+/// the marks as asked. Only where avx2Available() (cpu_features.hpp).
 void rasterPassAvx2(const float* xyz, std::size_t n, const RasterScalars& s, const RasterTarget& to,
                     bool bounds, bool mark, RasterPassResult& out);
 

@@ -10,6 +10,7 @@
 #include <new>
 #include <optional>
 
+#include "cpu_features.hpp"
 #include "grid_bounds.hpp"
 #include "lanes.hpp"
 #include "raster_pass.hpp"
@@ -60,7 +61,7 @@ struct Pass {
     static_assert(sizeof(Point3f) == 3 * sizeof(float));
     const float* xyz = cloud.points.empty() ? nullptr : cloud.points.data()->data();
     RasterPassResult r;
-#if defined(GPPC_AVX2_PASS)
+#if defined(GPPC_AVX2_KERNELS)
     if (avx2) rasterPassAvx2(xyz, cloud.points.size(), scalars, to, kBounds, kMark, r);
     else
 #endif
@@ -194,16 +195,6 @@ GridMap throughCanvas(const Pass& pass, const GridConfig& config, float sensor_h
 
 }  // namespace
 
-bool avx2PassAvailable() {
-#if defined(GPPC_AVX2_PASS)
-  // libgcc's check includes the operating system's support of the 256-bit registers.
-  static const bool available = __builtin_cpu_supports("avx2");
-  return available;
-#else
-  return false;
-#endif
-}
-
 RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane,
                                       const GroundConfig& ground,
                                       const ProjectionConfig& projection, const GridConfig& grid,
@@ -212,7 +203,7 @@ RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane
   result.frame = GroundFrame::fromPlane(plane);
   const float inv_cell = inverseCellSize(grid);
   const Pass pass{cloud, scalarsOf(result.frame, ground, projection, grid.max_range, inv_cell),
-                  allow_avx2 && avx2PassAvailable()};
+                  allow_avx2 && avx2Available()};
   // The way, by the thread's previous grid (see Canvas).
   thread_local std::optional<std::size_t> last_cells;
   const int reach = canvasReach(grid.max_range, inv_cell);

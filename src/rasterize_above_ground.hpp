@@ -31,7 +31,7 @@ enum class RasterWay {
 /// two passes, 15 for one).
 /// grid.max_range as validate() bounds it (the lanes' cells are converted to int).
 /// The points are read eight at a time with AVX2 where allow_avx2 and the CPU has it
-/// (avx2PassAvailable() in raster_pass.hpp), four at a time otherwise: the same grid either way.
+/// (avx2Available() in cpu_features.hpp), four at a time otherwise: the same grid either way.
 /// Throws InvalidArgument as buildGridMap does.
 [[nodiscard]] RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane,
                                                     const GroundConfig& ground,

@@ -1,7 +1,7 @@
 // rasterizeAboveGround()'s per-point pass eight points at a time, for CPUs with AVX2. Built
 // only on x86-64, with -mavx2 -mno-fma -ffp-contract=off (CMakeLists.txt): without FMA every
 // product is rounded before its sum, as in the baseline pass, so both give the same grid bit
-// for bit. Called only where avx2PassAvailable() (rasterize_above_ground.cpp).
+// for bit. Called only where avx2Available() (cpu_features.hpp).
 //
 // Nothing in this file may be a function that baseline code could also call: the kernel is a
 // template on the lane traits below, in a namespace of its own, and calls only them and

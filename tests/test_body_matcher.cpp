@@ -485,10 +485,12 @@ TEST(BodyMatcher, TheSearchsScoresAreTheReferenceScores) {
   for (std::size_t i = 0; i < g.max_height.size(); ++i)
     if (g.occupied[i]) g.max_height[i] = std::max(0.0f, g.max_height[i] + noise(rng));
   const TemplateBank bank = makeDefaultTemplateBank(0.02f, std::vector<float>{1.85f});
+  for (const bool avx2 : {false, true})  // each kernel of the first pass (ComputeConfig)
   for (const float credit : {0.0f, 0.3f}) {
+    SCOPED_TRACE(avx2 ? "AVX2 where the CPU has it" : "baseline");
     MatchConfig config;
     config.occluded_credit = credit;
-    const BodyMatcher matcher(bank, config);
+    const BodyMatcher matcher(bank, config, ComputeConfig{avx2});
     const Eigen::Vector2f cell = g.toCell(centre);
     float worst = 0.0f, total = 0.0f, best = 0.0f;
     int placements = 0;
@@ -580,10 +582,12 @@ TEST(BodyMatcher, HalfResolutionScoresAreTheReferenceScores) {
     }
   const TemplateBank bank = makeDefaultTemplateBank(0.02f, std::vector<float>{1.85f});
   const Eigen::Vector2f cell = g.toCell(centre);
+  for (const bool avx2 : {false, true})  // each kernel of the first pass (ComputeConfig)
   for (const float credit : {0.0f, 0.3f}) {
+    SCOPED_TRACE(avx2 ? "AVX2 where the CPU has it" : "baseline");
     MatchConfig config;
     config.occluded_credit = credit;
-    const BodyMatcher matcher(bank, config);
+    const BodyMatcher matcher(bank, config, ComputeConfig{avx2});
     float worst = 0.0f, best = 0.0f;
     for (int t = 0; t < 4; ++t)
       for (int a = 0; a < 72; a += 9)

@@ -8,7 +8,7 @@
 #include "gppc/detector.hpp"
 #include "gppc/sim/generate.hpp"
 #include "ground_estimate.hpp"
-#include "raster_pass.hpp"
+#include "cpu_features.hpp"
 
 using namespace gppc;
 
@@ -77,7 +77,7 @@ TEST(Detector, SameInputSameOutput) {
 TEST(Detector, TheAvx2KernelsGiveTheBaselineResults) {
   // compute.avx2 chooses how the work is done, never what comes out: every field of every
   // detection and the plane the same, to the bit, on camera frames and a LiDAR scan.
-  if (!detail::avx2PassAvailable()) GTEST_SKIP() << "no AVX2 on this CPU (or build): only the baseline kernels run";
+  if (!detail::avx2Available()) GTEST_SKIP() << "no AVX2 on this CPU (or build): only the baseline kernels run";
   DetectorConfig wide, base;
   base.compute.avx2 = false;
   DetectorConfig lidar;

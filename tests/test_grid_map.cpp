@@ -11,7 +11,7 @@
 #include "gppc/detector.hpp"
 #include "gppc/grid_map.hpp"
 #include "gppc/sim/generate.hpp"
-#include "raster_pass.hpp"
+#include "cpu_features.hpp"
 #include "rasterize_above_ground.hpp"
 
 using namespace gppc;
@@ -257,7 +257,7 @@ TEST(RasterizeAboveGround, TheAvx2PassGivesTheBaselineGridForEveryTailLength) {
   // points of every kind (floor, obstacle, too high, under the floor, NaN). The baseline
   // (four at a time) is checked against the two stages above; here the AVX2 pass must give its
   // grid and counts exactly.
-  if (!detail::avx2PassAvailable()) GTEST_SKIP() << "no AVX2 on this CPU (or build): only the baseline pass runs";
+  if (!detail::avx2Available()) GTEST_SKIP() << "no AVX2 on this CPU (or build): only the baseline pass runs";
   std::mt19937 rng(21);
   std::uniform_real_distribution<float> xy(-2.0f, 2.0f), height(-0.1f, 0.8f);
   const Plane plane{Eigen::Vector3f(0.05f, -0.98f, 0.1f).normalized(), 0.9f};

@@ -43,7 +43,8 @@ struct BodyMatch {
 /// nms_distance).
 class BodyMatcher {
  public:
-  BodyMatcher(TemplateBank bank, const MatchConfig& config);
+  /// compute chooses the kernels (ComputeConfig): the results do not depend on it.
+  BodyMatcher(TemplateBank bank, const MatchConfig& config, const ComputeConfig& compute = {});
   ~BodyMatcher();
   BodyMatcher(BodyMatcher&&) noexcept;
   BodyMatcher& operator=(BodyMatcher&&) noexcept;
