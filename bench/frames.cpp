@@ -5,6 +5,7 @@
 // other tenant moves (bench/instructions.sh).
 //
 //   bench_frames INPUT [FRAMES]   INPUT as bench_pipeline names it (bench_frames --list)
+//   GPPC_BENCH_BASELINE=1 bench_frames ...   the baseline kernels (compute.avx2 false)
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -37,7 +38,9 @@ int main(int argc, char** argv) {
       return 2;
     }
     const bench::Input& in = *made;
-    const Detector detector(bench::configFor(in));
+    DetectorConfig config = bench::configFor(in);
+    if (std::getenv("GPPC_BENCH_BASELINE")) config.compute.avx2 = false;
+    const Detector detector(config);
     StageTimes least{1e300, 1e300, 1e300, 1e300, 1e300};
     std::size_t found = 0;
     std::vector<double> totals;
