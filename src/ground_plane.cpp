@@ -101,6 +101,26 @@ RansacResult ransacPlane(std::span<const Point3f> points, const RansacOptions& o
   Eigen::Vector3f up = Eigen::Vector3f::Zero();
   if (options.up) up = options.up->normalized();
 
+  // The points within the band of a plane, four at a time: each lane is the scalar test
+  // |signedDistance| < band operation for operation (see plane_sides.hpp), so the count is the
+  // same, in a third of the instructions (the hypotheses' scoring is most of this function).
+  static_assert(sizeof(Point3f) == 3 * sizeof(float));
+  const float* xyz = points.data()->data();
+  const auto inliersOf = [&](const Plane& plane) {
+    const detail::Lanes nx = detail::broadcast(plane.normal.x()), ny = detail::broadcast(plane.normal.y());
+    const detail::Lanes nz = detail::broadcast(plane.normal.z()), d = detail::broadcast(plane.offset);
+    detail::LaneMask within{};
+    std::uint32_t q = 0;
+    for (; q + detail::kLanes <= n; q += detail::kLanes) {
+      detail::Lanes x, y, z;
+      detail::loadPoints(xyz + 3 * static_cast<std::size_t>(q), x, y, z);
+      within -= detail::absOf((nx * x + (ny * y + nz * z)) + d) < detail::loadLanes(band.data() + q);
+    }
+    int count = within[0] + within[1] + within[2] + within[3];
+    for (; q < n; ++q) count += std::abs(plane.signedDistance(points[q])) < band[q] ? 1 : 0;
+    return count;
+  };
+
   detail::Rng rng(options.seed);
   int required = options.max_iterations;  // N of Eq. (2), updated as u improves
   int best_count = 0;
@@ -114,9 +134,7 @@ RansacResult ransacPlane(std::span<const Point3f> points, const RansacOptions& o
     const auto plane = planeThroughPoints(points[i], points[j], points[k]);
     if (!plane) continue;
     if (options.up && plane->normal.dot(up) < min_cos) continue;
-    int count = 0;
-    for (std::uint32_t q = 0; q < n; ++q)
-      count += std::abs(plane->signedDistance(points[q])) < band[q] ? 1 : 0;
+    const int count = inliersOf(*plane);
     if (count > best_count) {
       best_count = count;
       best = *plane;
@@ -141,9 +159,7 @@ RansacResult ransacPlane(std::span<const Point3f> points, const RansacOptions& o
   }
   result.found = true;
   result.plane = best;
-  result.inliers = 0;
-  for (std::uint32_t q = 0; q < n; ++q)
-    result.inliers += std::abs(best.signedDistance(points[q])) < band[q] ? 1 : 0;
+  result.inliers = inliersOf(best);
   return result;
 }
 

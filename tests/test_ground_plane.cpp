@@ -74,6 +74,26 @@ TEST(RansacPlane, RecoversKnownPlaneWithSixtyPercentOutliers) {
   EXPECT_LE(r.iterations, 3 * r.required_iterations);
 }
 
+TEST(RansacPlane, CountsTheInliersOfTheScalarTest) {
+  // The inliers are counted four points at a time; the count must be the scalar test's,
+  // |signedDistance| < t + g r^2, point by point: on a tilted plane with a band that grows with
+  // range, 1003 points (three in the last, partial block) and a NaN among them.
+  const Plane truth{Eigen::Vector3f(0.1f, -0.97f, 0.2f).normalized(), 1.4f};
+  auto pts = noisyPlane(truth, 700, 302, 0.01f, 8);
+  pts.push_back(Point3f(std::nanf(""), 0.0f, 1.0f));
+  RansacOptions options;
+  options.threshold = 0.015f;
+  options.threshold_growth = 0.004f;
+  options.seed = 5;
+  const RansacResult r = ransacPlane(pts, options);
+  ASSERT_TRUE(r.found);
+  int scalar = 0;
+  for (const Point3f& p : pts)
+    scalar += std::abs(r.plane.signedDistance(p)) < options.threshold + options.threshold_growth * p.squaredNorm();
+  EXPECT_EQ(r.inliers, scalar);
+  EXPECT_GT(r.inliers, 600);
+}
+
 TEST(RansacPlane, SameSeedSamePlane) {
   const Plane truth{Eigen::Vector3f(0, -1, 0), 1.0f};
   const auto pts = noisyPlane(truth, 1000, 1000, 0.01f, 5);
