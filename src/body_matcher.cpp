@@ -230,12 +230,12 @@ void LevelMap::pack(const Pads& pads, bool caps) {
   const int padded_rows = rows + pad.top + pad.bottom;
   // kReadLanes extra cells at the end: the last run's block may read past the last row's margin.
   const std::size_t size = static_cast<std::size_t>(stride) * padded_rows + kReadLanes;
-  top.assign(size, kNoHeight);
-  occupied.assign(size, 0.0f);
-  top_units.assign(size, kNoHeightUnits);
-  evidence.assign(size, 0);
-  known.assign(size, 0);
-  occupied_wide.assign(size, 0);
+  detail::assignFilled(top, size, kNoHeight);
+  detail::assignFilled(occupied, size, 0.0f);
+  detail::assignFilled(top_units, size, kNoHeightUnits);
+  detail::assignFilled(evidence, size, std::int16_t{0});
+  detail::assignFilled(known, size, std::int16_t{0});
+  detail::assignFilled(occupied_wide, size, std::int16_t{0});
   // The arrays hold an unknown cell's values; a row's evidence and known flags are written
   // eight cells at a time, and its occupied cells' values one by one.
   const auto set_occupied = [&](std::size_t i, std::ptrdiff_t j) {

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <type_traits>
+#include <vector>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -139,6 +141,23 @@ inline WideLanes widen(const std::uint8_t* p) {
   HalfBytes v;
   std::memcpy(&v, p, sizeof v);
   return __builtin_convertvector(v, WideLanes);
+}
+
+/// v resized to n elements, every one `value`, sixteen bytes a store. std::vector's assign
+/// stores element by element (GCC does not vectorize the loop at -O2): on the matcher's levels
+/// about a million instructions a VGA frame. Elements beyond v's old size are value-initialised
+/// first (by resize), so a buffer kept from frame to frame pays that only when it grows.
+template <class T>
+void assignFilled(std::vector<T>& v, std::size_t n, T value) {
+  static_assert(std::is_trivially_copyable_v<T> && 16 % sizeof(T) == 0);
+  v.resize(n);
+  constexpr std::size_t kPer = 16 / sizeof(T);
+  T block[kPer];
+  for (std::size_t j = 0; j < kPer; ++j) block[j] = value;
+  T* p = v.data();
+  std::size_t i = 0;
+  for (; i + kPer <= n; i += kPer) std::memcpy(p + i, block, sizeof block);
+  for (; i < n; ++i) p[i] = value;
 }
 
 }  // namespace gppc::detail
