@@ -1511,6 +1511,12 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   std::stable_sort(offsets.begin(), offsets.end(), [](const Eigen::Vector2f& x, const Eigen::Vector2f& y) {
     return x.squaredNorm() < y.squaredNorm();
   });
+  // Their half-resolution cells, the same for every template and rotation.
+  std::vector<std::pair<int, int>> positions;
+  for (const Eigen::Vector2f& o : offsets) {
+    const Eigen::Vector2f p = seed.center + o.x() * Eigen::Vector2f(ca, sa) + o.y() * Eigen::Vector2f(-sa, ca);
+    positions.emplace_back(halfCellOf(p.x()), halfCellOf(p.y()));
+  }
   std::vector<int> turns;  // from the axis [rotation steps], nearest first
   for (int d = -half_span; d <= half_span; d += kCoarseAngleStride) turns.push_back(d);
   std::stable_sort(turns.begin(), turns.end(), [](int x, int y) { return std::abs(x) < std::abs(y); });
@@ -1535,9 +1541,7 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
     }
     for (const int a : angle_set) {
       const Rotated& rt = coarse[t][a];
-      for (const Eigen::Vector2f& o : offsets) {
-        const Eigen::Vector2f p = seed.center + o.x() * Eigen::Vector2f(ca, sa) + o.y() * Eigen::Vector2f(-sa, ca);
-        const int col = halfCellOf(p.x()), row = halfCellOf(p.y());
+      for (const auto& [col, row] : positions) {
         const float score =
             placementScore(coarse_map, rt, col, row, std::max(top.score, coarse_floor),
                            kCoarseScreen * std::max(top.score, coarse_floor));
