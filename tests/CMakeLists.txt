@@ -23,6 +23,10 @@ gppc_test(test_scan_angles)
 target_include_directories(test_scan_angles PRIVATE ${PROJECT_SOURCE_DIR}/src)
 gppc_test(test_detector)
 target_include_directories(test_detector PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the ground stage as the detector runs it
+# The AVX2 object links no symbol that baseline code could take (see the script).
+add_test(NAME Avx2Kernels.DefineOnlyTheirOwnSymbols
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/avx2_symbols.sh $<TARGET_FILE:gppc>)
+set_tests_properties(Avx2Kernels.DefineOnlyTheirOwnSymbols PROPERTIES SKIP_RETURN_CODE 77)
 gppc_test(test_sim)
 gppc_test(test_mesh)
 gppc_test(test_eval)
