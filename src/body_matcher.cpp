@@ -317,7 +317,8 @@ using detail::load8;
 
 /// Template t rotated by theta, sampled on cells of size `cell` (nearest source cell). Its
 /// ring: the cells within kRingWidth (a square neighbourhood) of the body that are not body.
-Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float cell) {
+/// With wide16, also its blocks of sixteen cells for the AVX2 first pass.
+Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float cell, bool wide16) {
   const float reach = 0.5f * std::hypot(t.cols, t.rows) * src_cell + kRingWidth + cell;
   const int R = static_cast<int>(std::ceil(reach / cell));
   const int side = 2 * R + 1;
@@ -466,9 +467,11 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
   out.wide_h.reserve(wide_lanes), out.h.reserve(lanes), out.slice.reserve(lanes);
   blocksOf(out.runs, kWideLanes, out.wide, out.wide_screen_blocks, out.cells,
            [&](std::ptrdiff_t i) { out.wide_h.push_back(i < 0 ? 0 : heightUnits(canvas[i])); });
-  out.wide16_h.reserve(wide_lanes + out.runs.size() * kWideLanes);
-  blocksOf(out.runs, kWideLanes16, out.wide16, out.wide16_screen_blocks, cells,
-           [&](std::ptrdiff_t i) { out.wide16_h.push_back(i < 0 ? 0 : heightUnits(canvas[i])); });
+  if (wide16) {
+    out.wide16_h.reserve(wide_lanes + out.runs.size() * kWideLanes);
+    blocksOf(out.runs, kWideLanes16, out.wide16, out.wide16_screen_blocks, cells,
+             [&](std::ptrdiff_t i) { out.wide16_h.push_back(i < 0 ? 0 : heightUnits(canvas[i])); });
+  }
   blocksOf(out.runs, kLanes, out.body, unused, cells, [&](std::ptrdiff_t i) {
     out.h.push_back(i < 0 ? 0.0f : canvas[i]);
     out.slice.push_back(i < 0 ? 0 : slice[i]);
@@ -522,12 +525,7 @@ struct FirstPassSums {
 };
 
 #if defined(GPPC_AVX2_KERNELS)
-/// The first pass of placementScoreAt() over blocks [from, to) of kWideLanes16 cells (a
-/// Rotated's wide16, their expected heights at expected + kWideLanes16 * i), for a placement
-/// inside its level: cell (dc, dr) of the placement at offset dr * stride + dc from top,
-/// evidence and known. Sixteen cells at a time with AVX2, chosen at run time (avx2Available()),
-/// in whole units like the eight at a time of placementScoreAt(): the same sums exactly. Only
-/// this function is compiled for AVX2, and it calls nothing but intrinsics and inline code.
+/// Sixteen 16-bit lanes, and the AVX2 helpers of firstPassAvx2().
 using Wide16 = std::int16_t __attribute__((vector_size(32)));
 [[gnu::target("avx2"), gnu::always_inline]] inline Wide16 loadWide16(const std::int16_t* p) {
   Wide16 v;
@@ -543,6 +541,12 @@ using Wide16 = std::int16_t __attribute__((vector_size(32)));
   return _mm_cvtsi128_si32(q);
 }
 
+/// The first pass of placementScoreAt() over blocks [from, to) of kWideLanes16 cells (a
+/// Rotated's wide16, their expected heights at expected + kWideLanes16 * i), for a placement
+/// inside its level: cell (dc, dr) of the placement at offset dr * stride + dc from top,
+/// evidence and known. Sixteen cells at a time with AVX2, chosen at run time (avx2Available()),
+/// in whole units like the eight at a time of placementScoreAt(): the same sums exactly. Only
+/// this function is compiled for AVX2, and it calls nothing but intrinsics and inline code.
 [[gnu::target("avx2")]] FirstPassSums firstPassAvx2(const Block* blocks, const std::int16_t* expected,
                                                    std::size_t from, std::size_t to, const std::int16_t* top,
                                                    const std::int16_t* evidence, const std::int16_t* known,
@@ -714,7 +718,11 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
     const WideLanes credit_units = WideLanes{} + static_cast<std::int16_t>(kCreditUnits);
     // Sixteen cells a block with AVX2 (inside the level only: off it the reads are checked
     // cell by cell), else eight; the same cells in the same rows, the screen's first.
+#if defined(GPPC_AVX2_KERNELS)
     const bool avx2 = kInside && m.avx2;
+#else
+    constexpr bool avx2 = false;
+#endif
     const Block* blocks = avx2 ? t.wide16.data() : t.wide.data();
     const std::int16_t* expected = avx2 ? t.wide16_h.data() : t.wide_h.data();
     const std::size_t screen_blocks = avx2 ? t.wide16_screen_blocks : t.wide_screen_blocks;
@@ -1254,8 +1262,8 @@ BodyMatcher::BodyMatcher(TemplateBank bank, const MatchConfig& config, const Com
     impl_->max_template_reach = std::max(impl_->max_template_reach, reach + 1.0f);
     std::vector<Rotated> f, c;
     for (int a = 0; a < impl_->angles; ++a) {
-      f.push_back(rotateTemplate(t, cell, impl_->theta(a), cell));
-      c.push_back(rotateTemplate(t, cell, impl_->theta(a), 2.0f * cell));
+      f.push_back(rotateTemplate(t, cell, impl_->theta(a), cell, impl_->avx2));
+      c.push_back(rotateTemplate(t, cell, impl_->theta(a), 2.0f * cell, impl_->avx2));
       // The half-resolution prefix sums count a run's cells in 16 bits (knownOf()).
       std::size_t hull_cells = 0;  // of the body and its ring
       for (const Run& r : c.back().hull_runs) hull_cells += static_cast<std::size_t>(r.length);

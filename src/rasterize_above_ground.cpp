@@ -15,7 +15,7 @@
 #include "lanes.hpp"
 #include "raster_pass.hpp"
 
-#define GPPC_RASTER_KERNEL_NS sse2
+#define GPPC_RASTER_KERNEL_NS baseline
 #include "raster_kernel.hpp"
 
 namespace gppc::detail {
@@ -29,7 +29,6 @@ struct PassCounts {
 };
 
 /// The baseline lanes: four floats (SSE2 on x86-64, NEON on ARM).
-
 struct Lanes4 {
   static constexpr int kWidth = kLanes;
   using F = Lanes;
@@ -65,7 +64,7 @@ struct Pass {
     if (avx2) rasterPassAvx2(xyz, cloud.points.size(), scalars, to, kBounds, kMark, r);
     else
 #endif
-      sse2::pass<Lanes4, kBounds, kMark>(xyz, cloud.points.size(), scalars, to, r);
+      baseline::pass<Lanes4, kBounds, kMark>(xyz, cloud.points.size(), scalars, to, r);
     CellBounds b;
     if (r.lo_c <= r.hi_c) {
       b.lo_c = std::floor(r.lo_c), b.hi_c = std::floor(r.hi_c);
