@@ -519,12 +519,12 @@ float reliefOf(const std::array<float, kMaxSlices>& top, const std::array<int, k
   return std::clamp((spread - kFlatRelief) / (kBodyRelief - kFlatRelief), 0.0f, 1.0f);
 }
 
+#if defined(GPPC_AVX2_KERNELS)
 /// The first pass's sums over some blocks of a placement: whole units, known cells, cells.
 struct FirstPassSums {
   int units = 0, known = 0, cells = 0;
 };
 
-#if defined(GPPC_AVX2_KERNELS)
 /// Sixteen 16-bit lanes, and the AVX2 helpers of firstPassAvx2().
 using Wide16 = std::int16_t __attribute__((vector_size(32)));
 [[gnu::target("avx2"), gnu::always_inline]] inline Wide16 loadWide16(const std::int16_t* p) {

@@ -34,7 +34,6 @@ inline Lanes positivePart(Lanes v) {
   return v > zero ? v : zero;
 }
 inline Lanes absOf(Lanes v) { return v < Lanes{} ? -v : v; }
-inline Lanes minOf(Lanes a, Lanes b) { return b < a ? b : a; }  // std::min's choice, minps
 inline Lanes maxOf(Lanes a, Lanes b) { return a < b ? b : a; }  // std::max's choice, maxps
 /// floor(x) of each lane as an integer, for |x| < 2^31 (std::floor's value: truncated toward
 /// zero, less one where that is above x).
@@ -145,7 +144,7 @@ inline WideLanes widen(const std::uint8_t* p) {
 
 /// v resized to n elements, every one `value`, sixteen bytes a store. std::vector's assign
 /// stores element by element (GCC does not vectorize the loop at -O2): on the matcher's levels
-/// about a million instructions a VGA frame. Elements beyond v's old size are value-initialised
+/// 0.5 M instructions in 3 paper16 frames (94.0 -> 93.5 M). Elements beyond v's old size are value-initialised
 /// first (by resize), so a buffer kept from frame to frame pays that only when it grows.
 template <class T>
 void assignFilled(std::vector<T>& v, std::size_t n, T value) {
