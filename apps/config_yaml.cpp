@@ -60,6 +60,8 @@ std::vector<Field> fields(DetectorConfig& c) {
       {"match", "join_radius", &m.join_radius, "m"},
       {"match", "occluded_credit", &m.occluded_credit, "0..1"},
       {"match", "refine_angle_steps", &m.refine_angle_steps, "count"},
+      {"match", "coarse_turn_deg", &m.coarse_turn_deg, "deg"},
+      {"match", "coarse_turn_first_deg", &m.coarse_turn_first_deg, "deg"},
       {"match", "template_bank", &m.template_bank, "path; empty: built in (the CLI: data/templates.txt)"},
       {"match", "threads", &m.threads, "count"},
       {"compute", "avx2", &c.compute.avx2, "true/false"},

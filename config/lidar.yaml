@@ -23,6 +23,10 @@ match:
   # The refinement turns up to 10 deg from a coarse hypothesis, not the camera's 5: with 5
   # (refine_angle_steps 1) the seed 9100 scans' precision fell 0.942 -> 0.931.
   refine_angle_steps: 2
+  # Every template over the whole coarse turn (the camera's first round stops at 15 deg): a
+  # scan's regions are as often round, where turns do not apply, and 15 gained only 3 % of the
+  # 128-beam scan's instructions.
+  coarse_turn_first_deg: 25
   # Statures 1.85 m only: with the near half seen, a short template fits it as well as a
   # whole-body one, and its centre lands off the body's (seed 5000, 500 lidar scenes).
   template_bank: templates_lidar.txt

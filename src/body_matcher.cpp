@@ -1245,6 +1245,11 @@ BodyMatcher::BodyMatcher(TemplateBank bank, const MatchConfig& config, const Com
   impl_->config = config;
   if (config.refine_angle_steps < 0 || config.refine_angle_steps > 8)
     throw InvalidArgument(fmt::format("match.refine_angle_steps must be in [0, 8], got {}", config.refine_angle_steps));
+  if (!(config.coarse_turn_deg >= 0.0f && config.coarse_turn_deg <= 90.0f))
+    throw InvalidArgument(fmt::format("match.coarse_turn_deg must be in [0, 90], got {}", config.coarse_turn_deg));
+  if (!(config.coarse_turn_first_deg >= 0.0f && config.coarse_turn_first_deg <= config.coarse_turn_deg))
+    throw InvalidArgument(fmt::format("match.coarse_turn_first_deg must be in [0, match.coarse_turn_deg], got {}",
+                                      config.coarse_turn_first_deg));
   impl_->angles = std::max(4, static_cast<int>(std::lround(360.0f / config.angle_step_deg)));
   impl_->refine_steps = refineSteps(config.refine_angle_steps);
   const float cell = impl_->bank.cell_size;
@@ -1453,7 +1458,9 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   std::vector<Hypothesis> best;  // the best few, distinct templates
   constexpr std::size_t kKeep = 4;
   const float ca = std::cos(seed.axis), sa = std::sin(seed.axis);
-  const int half_span = static_cast<int>(std::lround(25.0f / (360.0f / angles)));
+  const float step_deg = 360.0f / static_cast<float>(angles);
+  const int half_span = static_cast<int>(std::lround(config.coarse_turn_deg / step_deg));
+  const int first_span = static_cast<int>(std::lround(config.coarse_turn_first_deg / step_deg));
 
   // A template whose reach around the searched positions holds too few occupied cells to
   // score the threshold wherever it is placed is skipped. With x occupied cells among its n
@@ -1528,12 +1535,47 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   std::vector<int> turns;  // from the axis [rotation steps], nearest first
   for (int d = -half_span; d <= half_span; d += kCoarseAngleStride) turns.push_back(d);
   std::stable_sort(turns.begin(), turns.end(), [](int x, int y) { return std::abs(x) < std::abs(y); });
+  // The turns of the first round, every template's (see MatchConfig::coarse_turn_first_deg):
+  // the nearest on either side at least.
+  const std::size_t first_turns = std::max(
+      std::min<std::size_t>(2, turns.size()),
+      static_cast<std::size_t>(std::count_if(turns.begin(), turns.end(), [first_span](int d) { return std::abs(d) <= first_span; })));
+  // The rotations of template t at turns [from, to), both ways along the axis.
+  const auto turnedAngles = [&](int t, std::size_t from, std::size_t to) {
+    std::vector<int> angle_set;
+    for (std::size_t i = from; i < to; ++i)
+      for (const int flip : {0, angles / 2}) angle_set.push_back(wrap(alongAxis(t) + flip + turns[i]));
+    return angle_set;
+  };
+  // The least coarse score worth keeping beside the templates `kept` (the kKeep-th best of
+  // them, reordering them), and the least worth refining at all.
+  const auto floorBeside = [&](std::vector<Hypothesis>& kept) {
+    float coarse_floor = least_coarse;
+    if (kept.size() >= kKeep) {
+      std::nth_element(kept.begin(), kept.begin() + (kKeep - 1), kept.end(),
+                       [](const Hypothesis& x, const Hypothesis& y) { return x.score > y.score; });
+      coarse_floor = std::max(coarse_floor, kept[kKeep - 1].score);
+    }
+    return coarse_floor;
+  };
+  // Template top.t at the rotations angle_set and every position, from its best so far `top`,
+  // pruned below that and the floor.
+  const auto searchRotations = [&](const std::vector<int>& angle_set, float coarse_floor, Hypothesis& top) {
+    for (const int a : angle_set) {
+      const Rotated& rt = coarse[top.t][a];
+      for (const auto& [col, row] : positions) {
+        const float score =
+            placementScore(coarse_map, rt, col, row, std::max(top.score, coarse_floor),
+                           kCoarseScreen * std::max(top.score, coarse_floor));
+        if (score > top.score) top = {score, top.t, a, col, row};
+      }
+    }
+  };
 
   for (const auto& [probe, t] : by_probe) {
     std::vector<int> angle_set;
     if (seed.elongated) {
-      for (const int d : turns)
-        for (const int flip : {0, angles / 2}) angle_set.push_back(wrap(alongAxis(t) + flip + d));
+      angle_set = turnedAngles(t, 0, first_turns);
     } else {
       for (int a = 0; a < angles; a += kCoarseAngleStride) angle_set.push_back(a);
     }
@@ -1541,26 +1583,24 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
     // Coarse placements far below the threshold are not refined. This is an approximation: the
     // half-resolution score is close to the full one, not equal to it (seed 5000 sweeps). Nor
     // are those below the kKeep-th best template so far, which could not be kept (exact).
-    float coarse_floor = least_coarse;
-    if (best.size() >= kKeep) {
-      std::nth_element(best.begin(), best.begin() + (kKeep - 1), best.end(),
-                       [](const Hypothesis& x, const Hypothesis& y) { return x.score > y.score; });
-      coarse_floor = std::max(coarse_floor, best[kKeep - 1].score);
-    }
-    for (const int a : angle_set) {
-      const Rotated& rt = coarse[t][a];
-      for (const auto& [col, row] : positions) {
-        const float score =
-            placementScore(coarse_map, rt, col, row, std::max(top.score, coarse_floor),
-                           kCoarseScreen * std::max(top.score, coarse_floor));
-        if (score > top.score) top = {score, t, a, col, row};
-      }
-    }
+    searchRotations(angle_set, floorBeside(best), top);
     // The pruning above compares the evidence before the shape factor with the floor; a
     // template whose best placement, factor and all, scores under it is not refined either (the
     // box beside a LiDAR scan's person was, every template of it: 128 beams 289.3 -> 283.5 M
     // instructions; the comparison set and the seed 9100 reports unchanged).
     if (top.score >= least_coarse) best.push_back(top);
+  }
+  // The second round: the kKeep best templates of the first at the farther turns. Each is
+  // pruned below its own best and the kKeep-th best of the others, as in the first round.
+  if (seed.elongated && first_turns < turns.size()) {
+    std::sort(best.begin(), best.end(), [](const Hypothesis& x, const Hypothesis& y) { return x.score > y.score; });
+    for (std::size_t i = 0; i < std::min(best.size(), kKeep); ++i) {
+      std::vector<Hypothesis> others;
+      others.reserve(best.size());
+      for (std::size_t j = 0; j < best.size(); ++j)
+        if (j != i) others.push_back(best[j]);
+      searchRotations(turnedAngles(best[i].t, first_turns, turns.size()), floorBeside(others), best[i]);
+    }
   }
   if (best.empty()) return {};
   std::sort(best.begin(), best.end(),

@@ -75,6 +75,11 @@ void validate(const DetectorConfig& c) {
           "match.occluded_credit", m.occluded_credit, "in [0, 1]");
   require(m.refine_angle_steps >= 0 && m.refine_angle_steps <= 8, "match.refine_angle_steps",
           m.refine_angle_steps, "in [0, 8]");
+  require(finite(m.coarse_turn_deg) && m.coarse_turn_deg >= 0 && m.coarse_turn_deg <= 90,
+          "match.coarse_turn_deg", m.coarse_turn_deg, "in [0, 90] deg");
+  require(finite(m.coarse_turn_first_deg) && m.coarse_turn_first_deg >= 0 &&
+              m.coarse_turn_first_deg <= m.coarse_turn_deg,
+          "match.coarse_turn_first_deg", m.coarse_turn_first_deg, "in [0, match.coarse_turn_deg] deg");
   require(m.threads >= 1 && m.threads <= 64, "match.threads", m.threads, "in [1, 64]");
 }
 

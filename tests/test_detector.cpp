@@ -127,6 +127,51 @@ TEST(Detector, RejectsAbsurdConfig) {
     c.match.refine_angle_steps = steps;
     EXPECT_THROW(Detector{c}, InvalidArgument) << steps;
   }
+  for (const float turn : {-1.0f, 91.0f, std::numeric_limits<float>::quiet_NaN()}) {
+    c = {};
+    c.match.coarse_turn_deg = turn;
+    EXPECT_THROW(Detector{c}, InvalidArgument) << turn;
+  }
+  c = {};
+  c.match.coarse_turn_first_deg = c.match.coarse_turn_deg + 1.0f;  // past the whole turn
+  EXPECT_THROW(Detector{c}, InvalidArgument);
+  c.match.coarse_turn_first_deg = -1.0f;
+  EXPECT_THROW(Detector{c}, InvalidArgument);
+}
+
+TEST(Detector, TheTwoRoundCoarseSearchKeepsTheWholeSearchsDetections) {
+  // The coarse search turns every template up to match.coarse_turn_first_deg (15) from a
+  // region's axis, and only the four best on to coarse_turn_deg (25): an approximation of
+  // turning every template the whole way, checked against it. In scenes 57, 105 and 296 of
+  // seed 5000 the whole search's best template lies past 15 deg: without the second round their
+  // detections change (best scores 0.584 -> 0.559, 0.605 -> 0.583, 0.657 -> 0.668); with it
+  // they are the whole search's to the bit. Of that seed's first 500 random scenes 3 changed.
+  DetectorConfig whole;
+  whole.match.coarse_turn_first_deg = whole.match.coarse_turn_deg;
+  const Detector two_rounds, every_template(whole);
+  ASSERT_LT(two_rounds.config().match.coarse_turn_first_deg, two_rounds.config().match.coarse_turn_deg);
+  const auto same = [](const DetectionResult& x, const DetectionResult& y) {
+    if (x.casualties.size() != y.casualties.size()) return false;
+    for (std::size_t k = 0; k < x.casualties.size(); ++k) {
+      const Casualty &a = x.casualties[k], &b = y.casualties[k];
+      if (a.score != b.score || a.center != b.center || a.head != b.head || a.feet != b.feet || a.pose != b.pose)
+        return false;
+    }
+    return true;
+  };
+  const auto compare = [&](int i, int& people) {
+    const sim::Sample s = sim::generateScene("random", i, 5000);
+    const CloudView view{s.cloud.points, s.cloud.width, s.cloud.height};
+    const DetectionResult x = two_rounds.detect(view), y = every_template.detect(view);
+    people += static_cast<int>(y.casualties.size());
+    return same(x, y);
+  };
+  int people = 0;
+  for (const int i : {57, 105, 296}) EXPECT_TRUE(compare(i, people)) << "scene " << i;
+  int changed = 0;
+  for (int i = 0; i < 12; ++i) changed += !compare(i, people);
+  EXPECT_LE(changed, 1);
+  EXPECT_GE(people, 15);  // scenes with people to compare, not empty results
 }
 
 TEST(Detector, EmptyCloudIsNoGroundNotACrash) {

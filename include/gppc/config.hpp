@@ -80,6 +80,19 @@ struct MatchConfig {
   /// frame 3-5 % more instructions and changed no detection on the seed 5000 comparison
   /// scenes); the LiDAR preset keeps 2 (1 cost the seed 9100 scans 1.1 points of precision).
   int refine_angle_steps = 1;
+  /// How far the coarse search turns a template from an elongated region's principal axis, each
+  /// way [deg]: bent poses, and bodies seen in part, lie off the axis of what is seen of them.
+  float coarse_turn_deg = 25.0f;
+  /// The coarse search turns every template up to this far from the axis [deg] (and at least
+  /// one coarse step, 10 deg, either way), and only the four best of them the rest of the way
+  /// to coarse_turn_deg (a second round). Equal to
+  /// coarse_turn_deg: every template the whole way. 15 for a camera's frames: 10-11 % fewer
+  /// instructions on a VGA frame, and on the seed 5000 scenes 3 of 500 random ones changed
+  /// their detections (one person missed: recall 0.996 -> 0.993), the other protocols none;
+  /// with 5, 21 changed, 14 of them losing a score over 0.03 (a pose ranked below the 16th best
+  /// template on the axis, for one). The LiDAR preset keeps 25: its scans search round regions
+  /// as much as long ones, where the turns do not apply, and gain 3 %.
+  float coarse_turn_first_deg = 15.0f;
   /// Template bank file written by `gppc templates`; empty: the bank built into the library.
   std::string template_bank;
   int threads = 1;  ///< worker threads for matching; 1: none. Results do not depend on it.
