@@ -1572,6 +1572,7 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
     }
   };
 
+  std::vector<Hypothesis> first_round;  // every template's best, in the probe's order
   for (const auto& [probe, t] : by_probe) {
     std::vector<int> angle_set;
     if (seed.elongated) {
@@ -1589,17 +1590,25 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
     // box beside a LiDAR scan's person was, every template of it: 128 beams 289.3 -> 283.5 M
     // instructions; the comparison set and the seed 9100 reports unchanged).
     if (top.score >= least_coarse) best.push_back(top);
+    first_round.push_back(top);
   }
-  // The second round: the kKeep best templates of the first at the farther turns. Each is
-  // pruned below its own best and the kKeep-th best of the others, as in the first round.
+  // The second round: the kKeep best templates of the first at the farther turns (in the
+  // probe's order after those kept, when fewer were: a person whose best pose lies past the
+  // first round's turns may leave every template under the floor there). Each is pruned below
+  // its own best and the kKeep-th best of the others, as in the first round.
   if (seed.elongated && first_turns < turns.size()) {
-    std::sort(best.begin(), best.end(), [](const Hypothesis& x, const Hypothesis& y) { return x.score > y.score; });
-    for (std::size_t i = 0; i < std::min(best.size(), kKeep); ++i) {
+    std::stable_sort(first_round.begin(), first_round.end(),
+                     [](const Hypothesis& x, const Hypothesis& y) { return x.score > y.score; });
+    first_round.resize(std::min(first_round.size(), kKeep));
+    for (Hypothesis& top : first_round) {
       std::vector<Hypothesis> others;
       others.reserve(best.size());
-      for (std::size_t j = 0; j < best.size(); ++j)
-        if (j != i) others.push_back(best[j]);
-      searchRotations(turnedAngles(best[i].t, first_turns, turns.size()), floorBeside(others), best[i]);
+      for (const Hypothesis& h : best)
+        if (h.t != top.t) others.push_back(h);
+      searchRotations(turnedAngles(top.t, first_turns, turns.size()), floorBeside(others), top);
+      const auto kept = std::find_if(best.begin(), best.end(), [&](const Hypothesis& h) { return h.t == top.t; });
+      if (kept != best.end()) *kept = top;
+      else if (top.score >= least_coarse) best.push_back(top);
     }
   }
   if (best.empty()) return {};
