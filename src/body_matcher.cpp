@@ -1532,14 +1532,15 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
     const Eigen::Vector2f p = seed.center + o.x() * Eigen::Vector2f(ca, sa) + o.y() * Eigen::Vector2f(-sa, ca);
     positions.emplace_back(halfCellOf(p.x()), halfCellOf(p.y()));
   }
-  std::vector<int> turns;  // from the axis [rotation steps], nearest first
-  for (int d = -half_span; d <= half_span; d += kCoarseAngleStride) turns.push_back(d);
-  std::stable_sort(turns.begin(), turns.end(), [](int x, int y) { return std::abs(x) < std::abs(y); });
-  // The turns of the first round, every template's (see MatchConfig::coarse_turn_first_deg):
-  // the nearest on either side at least.
-  const std::size_t first_turns = std::max(
-      std::min<std::size_t>(2, turns.size()),
-      static_cast<std::size_t>(std::count_if(turns.begin(), turns.end(), [first_span](int d) { return std::abs(d) <= first_span; })));
+  // From the axis [rotation steps], nearest first: -1, 1, -3, 3, ... out to the half span (one
+  // step either way at least), the coarse angle stride apart and none on the axis itself (the
+  // refinement turns a step either way: the axis lies between two coarse rotations).
+  static_assert(kCoarseAngleStride == 2, "the turns are the odd rotation steps");
+  std::vector<int> turns;
+  for (int d = 1; d <= std::max(1, half_span); d += kCoarseAngleStride) turns.push_back(-d), turns.push_back(d);
+  // The turns of the first round, every template's (see MatchConfig::coarse_turn_first_deg).
+  const std::size_t first_turns = static_cast<std::size_t>(std::count_if(
+      turns.begin(), turns.end(), [first_span](int d) { return std::abs(d) <= std::max(1, first_span); }));
   // The rotations of template t at turns [from, to), both ways along the axis.
   const auto turnedAngles = [&](int t, std::size_t from, std::size_t to) {
     std::vector<int> angle_set;

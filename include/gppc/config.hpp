@@ -82,9 +82,10 @@ struct MatchConfig {
   int refine_angle_steps = 1;
   /// How far the coarse search turns a template from an elongated region's principal axis, each
   /// way [deg]: bent poses, and bodies seen in part, lie off the axis of what is seen of them.
+  /// The turns are the odd rotation steps (with 5 deg steps: 5, 15, 25 deg), one at least.
   float coarse_turn_deg = 25.0f;
-  /// The coarse search turns every template up to this far from the axis [deg] (and at least
-  /// one coarse step, 10 deg, either way), and only the four best of them the rest of the way
+  /// The coarse search turns every template up to this far from the axis [deg] (one rotation
+  /// step either way at least), and only the four best of them the rest of the way
   /// to coarse_turn_deg (a second round). Equal to
   /// coarse_turn_deg: every template the whole way. 15 for a camera's frames: 10-11 % fewer
   /// instructions on a VGA frame, and on the seed 5000 scenes 3 of 500 random ones changed
