@@ -1454,7 +1454,9 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
     int t, a, col, row;
   };
   // 1. Coarse search: every template, the rotations that align its principal axis with the
-  //    region's (all rotations for a round region), positions around the region's centre.
+  //    region's (all rotations for a round region), positions around the region's centre; along
+  //    an elongated region in two rounds, every template turned a little from the axis, then
+  //    the best few further (MatchConfig::coarse_turn_first_deg).
   std::vector<Hypothesis> best;  // the best few, distinct templates
   constexpr std::size_t kKeep = 4;
   const float ca = std::cos(seed.axis), sa = std::sin(seed.axis);
