@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <thread>
 #include <type_traits>
@@ -1457,7 +1458,6 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   //    region's (all rotations for a round region), positions around the region's centre; along
   //    an elongated region in two rounds, every template turned a little from the axis, then
   //    the best few further (MatchConfig::coarse_turn_first_deg).
-  std::vector<Hypothesis> best;  // the best few, distinct templates
   constexpr std::size_t kKeep = 4;
   const float ca = std::cos(seed.axis), sa = std::sin(seed.axis);
   const float step_deg = 360.0f / static_cast<float>(angles);
@@ -1550,16 +1550,18 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
       for (const int flip : {0, angles / 2}) angle_set.push_back(wrap(alongAxis(t) + flip + turns[i]));
     return angle_set;
   };
-  // The least coarse score worth keeping beside the templates `kept` (the kKeep-th best of
-  // them, reordering them), and the least worth refining at all.
-  const auto floorBeside = [&](std::vector<Hypothesis>& kept) {
-    float coarse_floor = least_coarse;
-    if (kept.size() >= kKeep) {
-      std::nth_element(kept.begin(), kept.begin() + (kKeep - 1), kept.end(),
-                       [](const Hypothesis& x, const Hypothesis& y) { return x.score > y.score; });
-      coarse_floor = std::max(coarse_floor, kept[kKeep - 1].score);
-    }
-    return coarse_floor;
+  // The least coarse score worth keeping beside the best of the templates in `tops` but
+  // template `except`: the kKeep-th best of them (those under least_coarse are not kept, and
+  // cannot raise it), and the least worth refining at all.
+  const auto floorBeside = [&](const std::vector<Hypothesis>& tops, int except) {
+    std::array<float, kKeep> highest;  // best first
+    highest.fill(-std::numeric_limits<float>::infinity());
+    for (const Hypothesis& h : tops)
+      if (h.t != except && h.score > highest.back()) {
+        highest.back() = h.score;
+        std::sort(highest.begin(), highest.end(), std::greater<>());
+      }
+    return std::max(least_coarse, highest.back());
   };
   // Template top.t at the rotations angle_set and every position, from its best so far `top`,
   // pruned below that and the floor.
@@ -1575,7 +1577,7 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
     }
   };
 
-  std::vector<Hypothesis> first_round;  // every template's best, in the probe's order
+  std::vector<Hypothesis> tops;  // every template's best, in the probe's order
   for (const auto& [probe, t] : by_probe) {
     std::vector<int> angle_set;
     if (seed.elongated) {
@@ -1587,33 +1589,29 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
     // Coarse placements far below the threshold are not refined. This is an approximation: the
     // half-resolution score is close to the full one, not equal to it (seed 5000 sweeps). Nor
     // are those below the kKeep-th best template so far, which could not be kept (exact).
-    searchRotations(angle_set, floorBeside(best), top);
-    // The pruning above compares the evidence before the shape factor with the floor; a
-    // template whose best placement, factor and all, scores under it is not refined either (the
-    // box beside a LiDAR scan's person was, every template of it: 128 beams 289.3 -> 283.5 M
-    // instructions; the comparison set and the seed 9100 reports unchanged).
-    if (top.score >= least_coarse) best.push_back(top);
-    first_round.push_back(top);
+    searchRotations(angle_set, floorBeside(tops, -1), top);
+    tops.push_back(top);
   }
   // The second round: the kKeep best templates of the first at the farther turns (in the
   // probe's order after those kept, when fewer were: a person whose best pose lies past the
   // first round's turns may leave every template under the floor there). Each is pruned below
   // its own best and the kKeep-th best of the others, as in the first round.
   if (seed.elongated && first_turns < turns.size()) {
-    std::stable_sort(first_round.begin(), first_round.end(),
-                     [](const Hypothesis& x, const Hypothesis& y) { return x.score > y.score; });
-    first_round.resize(std::min(first_round.size(), kKeep));
-    for (Hypothesis& top : first_round) {
-      std::vector<Hypothesis> others;
-      others.reserve(best.size());
-      for (const Hypothesis& h : best)
-        if (h.t != top.t) others.push_back(h);
-      searchRotations(turnedAngles(top.t, first_turns, turns.size()), floorBeside(others), top);
-      const auto kept = std::find_if(best.begin(), best.end(), [&](const Hypothesis& h) { return h.t == top.t; });
-      if (kept != best.end()) *kept = top;
-      else if (top.score >= least_coarse) best.push_back(top);
+    std::vector<std::size_t> order(tops.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return tops[x].score > tops[y].score; });
+    for (std::size_t k = 0; k < std::min(order.size(), kKeep); ++k) {
+      Hypothesis& top = tops[order[k]];
+      searchRotations(turnedAngles(top.t, first_turns, turns.size()), floorBeside(tops, top.t), top);
     }
   }
+  // The pruning above compares the evidence before the shape factor with the floor; a template
+  // whose best placement, factor and all, scores under it is not refined either (the box beside
+  // a LiDAR scan's person was, every template of it: 128 beams 289.3 -> 283.5 M instructions;
+  // the comparison set and the seed 9100 reports unchanged).
+  std::vector<Hypothesis> best;  // the best few, distinct templates
+  for (const Hypothesis& h : tops)
+    if (h.score >= least_coarse) best.push_back(h);
   if (best.empty()) return {};
   std::sort(best.begin(), best.end(),
             [](const Hypothesis& x, const Hypothesis& y) { return x.score > y.score; });
