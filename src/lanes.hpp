@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -40,6 +41,15 @@ inline Lanes maxOf(Lanes a, Lanes b) { return a < b ? b : a; }  // std::max's ch
 inline LaneMask floorOfLanes(Lanes x) {
   const LaneMask i = __builtin_convertvector(x, LaneMask);
   return i + (__builtin_convertvector(i, Lanes) > x);  // a true comparison is -1
+}
+/// The square root of each lane (sqrtps), correctly rounded as std::sqrt.
+inline Lanes sqrtOfLanes(Lanes v) {
+#if defined(__SSE2__)
+  return reinterpret_cast<Lanes>(_mm_sqrt_ps(reinterpret_cast<__m128>(v)));
+#else
+  for (int j = 0; j < kLanes; ++j) v[j] = std::sqrt(v[j]);
+  return v;
+#endif
 }
 /// Bit j set where lane j of a comparison's result is true.
 inline int laneBits(LaneMask m) {

@@ -6,6 +6,7 @@
 
 #include "gppc/ground_plane.hpp"
 #include "morphology.hpp"
+#include "rounding.hpp"
 #include "scan_angles.hpp"
 
 namespace gppc {
@@ -18,19 +19,10 @@ constexpr float kMaxRingDeg = 1.0f; // a run of elevations wider than this is no
 constexpr int kMinRings = 4;
 constexpr float kShortEdge = 0.1f;  // edges up to this long may rise steeply (a body's side) [m]
 
-/// Calls compute(i, j, valid) for the returns two at a time (i, j = i + 1; an odd count's last
-/// return alone, as j = i with valid[1] false), which gives the pair's two values (the scan
-/// angles' SIMD pairs), then use(k, value) for each valid return k, in order.
-template <class Valid, class Compute, class Use>
-void inPairs(std::size_t n, const Valid& valid, const Compute& compute, const Use& use) {
-  for (std::size_t i = 0; i < n; i += 2) {
-    const std::size_t j = std::min(i + 1, n - 1);
-    const std::array<bool, 2> ok = {valid(i), j > i && valid(j)};
-    if (!ok[0] && !ok[1]) continue;
-    const std::array<int, 2> value = compute(i, j, ok);
-    for (std::size_t k = 0; k < 2; ++k)
-      if (ok[k]) use(i + k, value[k]);
-  }
+/// The cloud's points as packed floats (x y z each), for the scan angles' four-lane passes.
+const float* packedPoints(const CloudView& cloud) {
+  static_assert(sizeof(Point3f) == 3 * sizeof(float));
+  return cloud.points.empty() ? nullptr : cloud.points.data()->data();
 }
 
 /// Ring of each point by elevation angle: runs of occupied histogram bins (gaps of one empty
@@ -39,12 +31,8 @@ std::vector<int> ringsByElevation(const CloudView& cloud, int& rings) {
   const int bins = static_cast<int>(std::lround(180.0f / kBinDeg)) + 1;
   std::vector<int> bin_of(cloud.points.size(), -1);
   std::vector<int> count(static_cast<std::size_t>(bins), 0);
-  inPairs(
-      cloud.points.size(), [&](std::size_t i) { return isFinite(cloud.points[i]); },
-      [&](std::size_t i, std::size_t j, std::array<bool, 2> finite) {
-        return detail::elevationBins(cloud.points[i].data(), cloud.points[j].data(), finite, kBinDeg, bins);
-      },
-      [&](std::size_t i, int b) { bin_of[i] = b, ++count[static_cast<std::size_t>(b)]; });
+  detail::forEachElevationBin(packedPoints(cloud), cloud.points.size(), kBinDeg, bins,
+                              [&](std::size_t i, int b) { bin_of[i] = b, ++count[static_cast<std::size_t>(b)]; });
   struct Run {
     int first, last, points;
   };
@@ -130,11 +118,9 @@ ScanImage organizeScan(const CloudView& cloud) {
 
   image.rings = rings, image.columns = columns, image.wraps = true;
   image.index.assign(static_cast<std::size_t>(rings) * columns, -1);
-  inPairs(
-      ring.size(), [&](std::size_t i) { return ring[i] >= 0; },  // in a ring: finite
-      [&](std::size_t i, std::size_t j, std::array<bool, 2> in_ring) {
-        return detail::azimuthColumns(cloud.points[i].data(), cloud.points[j].data(), in_ring, step, phase, columns);
-      },
+  detail::forEachAzimuthColumn(
+      packedPoints(cloud), ring.size(), step, phase, columns,
+      [&](std::size_t i) { return ring[i] >= 0; },  // in a ring: finite
       [&](std::size_t i, int col) {
         const Point3f& p = cloud.points[i];
         auto& slot = image.index[static_cast<std::size_t>(ring[i]) * columns + col];
