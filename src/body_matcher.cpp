@@ -592,6 +592,30 @@ using Wide16 = std::int16_t __attribute__((vector_size(32)));
 }
 #endif
 
+/// A rotation's runs (Rotated::runs, then Rotated::hull_runs) as the entries of a level's
+/// bound_prefix they read, relative to a placement's own entry: each run's first entry and the
+/// one past its end. Worked out once per rotation and level, at the first placement that needs
+/// them, and read at every other: a search places a rotation at dozens of positions, and the
+/// runs' offsets were half of the work of a placement that passed the screen.
+struct RunEntries {
+  const Rotated* rotated = nullptr;  // whose (none yet)
+  std::ptrdiff_t entries = 0;        // for a level whose rows have this many entries
+  std::vector<std::ptrdiff_t> at;    // first and past-the-end entry of each run
+  std::size_t body = 0;              // runs of the body; the hull's follow
+
+  void update(const Rotated& t, std::ptrdiff_t row_entries) {
+    if (rotated == &t && entries == row_entries) return;
+    rotated = &t, entries = row_entries, body = t.runs.size();
+    at.resize(2 * (t.runs.size() + t.hull_runs.size()));
+    std::ptrdiff_t* out = at.data();
+    for (const std::vector<Run>* runs : {&t.runs, &t.hull_runs})
+      for (const Run& r : *runs) {
+        const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(r.dr) * row_entries + r.dc;
+        *out++ = o, *out++ = o + r.length;
+      }
+  }
+};
+
 /// Score of a placement; returns a negative value as soon as the score is sure to stay
 /// below `prune_below`.
 ///
@@ -618,7 +642,7 @@ using Wide16 = std::int16_t __attribute__((vector_size(32)));
 /// worked out cell by cell in floating point, without pruning: the oracle of the fast one.
 template <bool kInside, bool kReference = false>
 float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, float prune_below,
-                       float screen_below) {
+                       float screen_below, RunEntries& run_entries) {
   const float n = static_cast<float>(t.cells);
   // The normaliser of a sum over `known` known body cells (see above).
   const float min_known = kMinKnown * n;
@@ -771,18 +795,19 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
       if constexpr (kInside) {
         if (ring_now && !m.bound_prefix.empty()) {
           by_runs = true;
-          const std::ptrdiff_t entry = m.prefixAt(col, row), entries = m.stride + 1;
-          const PrefixLanes* sums = m.bound_prefix.data() + entry;
-          const auto sumOf = [&](const std::vector<Run>& runs) {
-            PrefixLanes of_runs{};
-            for (const Run& r : runs) {
-              const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(r.dr) * entries + r.dc;
-              of_runs += sums[o + r.length] - sums[o];
-            }
-            return of_runs;
+          run_entries.update(t, m.stride + 1);
+          const PrefixLanes* sums = m.bound_prefix.data() + m.prefixAt(col, row);
+          // Two runs a step, in two sums: the loop's own instructions were a third of it.
+          const auto sumOf = [sums](const std::ptrdiff_t* at, const std::ptrdiff_t* end) {
+            PrefixLanes first{}, second{};
+            for (; end - at >= 4; at += 4) first += sums[at[1]] - sums[at[0]], second += sums[at[3]] - sums[at[2]];
+            if (at != end) first += sums[at[1]] - sums[at[0]];
+            return first + second;
           };
-          body_sums = sumOf(t.runs);
-          const int ring_cells = occupiedOf(sumOf(t.hull_runs)) - occupiedOf(body_sums);
+          const std::ptrdiff_t* at = run_entries.at.data();
+          const std::ptrdiff_t* hull = at + 2 * run_entries.body;
+          body_sums = sumOf(at, hull);
+          const int ring_cells = occupiedOf(sumOf(hull, at + run_entries.at.size())) - occupiedOf(body_sums);
           ring = kRingPenalty * static_cast<float>(ring_cells), ring_counted = true;
         }
       }
@@ -837,12 +862,20 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
   return factor * sum / norm;
 }
 
+/// placementScoreAt() inside the level or not; `run_entries` keeps the runs' entries from one
+/// placement of a rotation to the next (see RunEntries).
 float placementScore(const LevelMap& m, const Rotated& t, int col, int row, float prune_below,
-                     float screen_below = -1.0f) {
+                     float screen_below, RunEntries& run_entries) {
   const bool inside = col + t.lo_dc >= m.x0 - m.pad.left && row + t.lo_dr >= m.y0 - m.pad.top &&
                       col + t.hi_dc < m.x0 + m.cols + m.pad.right && row + t.hi_dr < m.y0 + m.rows + m.pad.bottom;
-  return inside ? placementScoreAt<true>(m, t, col, row, prune_below, screen_below)
-                : placementScoreAt<false>(m, t, col, row, prune_below, screen_below);
+  return inside ? placementScoreAt<true>(m, t, col, row, prune_below, screen_below, run_entries)
+                : placementScoreAt<false>(m, t, col, row, prune_below, screen_below, run_entries);
+}
+
+float placementScore(const LevelMap& m, const Rotated& t, int col, int row, float prune_below,
+                     float screen_below = -1.0f) {
+  RunEntries run_entries;
+  return placementScore(m, t, col, row, prune_below, screen_below, run_entries);
 }
 
 /// Box min filter: the complement of the dilated complement.
@@ -1565,13 +1598,14 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   };
   // Template top.t at the rotations angle_set and every position, from its best so far `top`,
   // pruned below that and the floor.
+  RunEntries run_entries;
   const auto searchRotations = [&](const std::vector<int>& angle_set, float coarse_floor, Hypothesis& top) {
     for (const int a : angle_set) {
       const Rotated& rt = coarse[top.t][a];
       for (const auto& [col, row] : positions) {
         const float score =
             placementScore(coarse_map, rt, col, row, std::max(top.score, coarse_floor),
-                           kCoarseScreen * std::max(top.score, coarse_floor));
+                           kCoarseScreen * std::max(top.score, coarse_floor), run_entries);
         if (score > top.score) top = {score, top.t, a, col, row};
       }
     }
@@ -1772,7 +1806,9 @@ float BodyMatcher::Impl::scoreAt(const GridMap& grid, int t, float rotation, flo
   const int c = half ? halfCellOf(col) : static_cast<int>(std::lround(col));
   const int r = half ? halfCellOf(row) : static_cast<int>(std::lround(row));
   const LevelMap& m = half ? coarse_map : fine_map;
-  return reference ? placementScoreAt<false, true>(m, rt, c, r, -1e9f, -1.0f) : placementScore(m, rt, c, r, -1e9f);
+  RunEntries run_entries;
+  return reference ? placementScoreAt<false, true>(m, rt, c, r, -1e9f, -1.0f, run_entries)
+                   : placementScore(m, rt, c, r, -1e9f);
 }
 
 }  // namespace gppc
