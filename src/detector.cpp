@@ -1,10 +1,13 @@
 #include "gppc/detector.hpp"
 
 #include <chrono>
+#include <cstdint>
+#include <vector>
 
 #include "gppc/scan_surface.hpp"
 #include "ground_estimate.hpp"
 #include "rasterize_above_ground.hpp"
+#include "scan_fill.hpp"
 
 namespace gppc {
 
@@ -50,9 +53,13 @@ DetectionResult Detector::detect(const CloudView& cloud) const {
   // Projection and grid map in one stage: rasterizeAboveGround builds buildGridMap's grid
   // from projectAboveGround's points without storing them.
   t = Clock::now();
-  detail::RasterizedGround raster =
-      detail::rasterizeAboveGround(cloud, result.ground.plane, config_.ground, config_.projection,
-                                   config_.grid, detail::RasterWay::kAuto, config_.compute.avx2);
+  // With the scan's surface to fill, the rasterization marks which points are obstacles: the
+  // fill's triangles have them as corners.
+  thread_local std::vector<std::uint8_t> obstacles;
+  if (config_.scan.fill_surface) obstacles.resize((cloud.points.size() + 7) / 8);
+  detail::RasterizedGround raster = detail::rasterizeAboveGround(
+      cloud, result.ground.plane, config_.ground, config_.projection, config_.grid, detail::RasterWay::kAuto,
+      config_.compute.avx2, config_.scan.fill_surface ? obstacles.data() : nullptr);
   result.ground_inliers = raster.ground_inliers;
   if (!ground.finite_counted) result.ground.valid_points = raster.finite_points;
   result.frame = raster.frame;
@@ -63,9 +70,9 @@ DetectionResult Detector::detect(const CloudView& cloud) const {
   if (config_.scan.fill_surface) {
     const ScanImage image = organizeScan(cloud);
     result.scan_rings = image.rings;
-    result.grid = fillScanSurface(std::move(result.grid), cloud, image, result.ground.plane,
-                                  config_.ground, config_.projection, config_.scan,
-                                  config_.grid.max_range);
+    result.grid = detail::fillScanSurface(std::move(result.grid), cloud, image, result.ground.plane,
+                                          config_.ground, config_.projection, config_.scan,
+                                          config_.grid.max_range, obstacles.data());
   }
   result.timing_ms.grid = msSince(t);
 

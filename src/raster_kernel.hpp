@@ -87,8 +87,9 @@ template <class L>
 /// target: a floor point marks its cell seen, an obstacle its cell occupied and its height. The
 /// kept lanes' cells are inside the target (the caller sizes it); the others (NaN, far away)
 /// take lattice cell (0, 0), so that no lane converts a value an int cannot hold, and mark
-/// nothing. The last block is padded with NaN points, which no ordered comparison keeps.
-template <class L, bool kBounds, bool kMark>
+/// nothing. With kMark and kObstacles, the obstacles' bits too (RasterTarget::obstacles). The
+/// last block is padded with NaN points, which no ordered comparison keeps.
+template <class L, bool kBounds, bool kMark, bool kObstacles>
 void pass(const float* xyz, std::size_t n, const RasterScalars& s, const RasterTarget& to,
           RasterPassResult& out) {
   using F = typename L::F;
@@ -99,12 +100,17 @@ void pass(const float* xyz, std::size_t n, const RasterScalars& s, const RasterT
   F lo_c = none_lo, lo_r = none_lo, hi_c = none_hi, hi_r = none_hi;
   I floor_count{}, finite_count{};
   const I col0 = I{} + to.col0, row0 = I{} + to.row0;
-  const auto visit = [&](F x, F y, F z) [[gnu::always_inline]] {
+  const auto visit = [&](F x, F y, F z, std::size_t first) [[gnu::always_inline]] {
     const Classified<L> p = classify<L>(x, y, z, c);
     const I kept = p.floor | p.above;
     floor_count -= p.floor;  // a true lane is -1
     finite_count -= (x * 0.0f + (y * 0.0f + z * 0.0f)) == F{};  // x * 0 is 0 when x is finite
     if constexpr (kMark) {
+      if constexpr (kObstacles) {  // W points from `first`, a multiple of W, within one byte
+        std::uint8_t& byte = to.obstacles[first / 8];
+        const unsigned shift = static_cast<unsigned>(first % 8);
+        byte = static_cast<std::uint8_t>((shift == 0 ? 0u : byte) | static_cast<unsigned>(L::bits(p.above)) << shift);
+      }
       if (L::bits(kept) == 0) return;
     }
     const F col = (kept ? p.u : F{}) * c.inv_cell, row = (kept ? p.v : F{}) * c.inv_cell;
@@ -133,9 +139,10 @@ void pass(const float* xyz, std::size_t n, const RasterScalars& s, const RasterT
   };
   std::size_t k = 0;
   F x, y, z;
+  static_assert(8 % W == 0, "a block's obstacle bits lie in one byte");
   for (; k + W <= n; k += W) {
     L::load(xyz + 3 * k, x, y, z);
-    visit(x, y, z);
+    visit(x, y, z, k);
   }
   if (k < n) {
     float tail[3 * W];
@@ -143,7 +150,7 @@ void pass(const float* xyz, std::size_t n, const RasterScalars& s, const RasterT
       tail[i] = static_cast<std::size_t>(i) < 3 * (n - k) ? xyz[3 * k + static_cast<std::size_t>(i)]
                                                           : __builtin_nanf("");
     L::load(tail, x, y, z);
-    visit(x, y, z);
+    visit(x, y, z, k);
   }
   RasterPassResult r{__FLT_MAX__, __FLT_MAX__, -__FLT_MAX__, -__FLT_MAX__, 0, 0};
   for (int j = 0; j < W; ++j) {

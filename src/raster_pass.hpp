@@ -20,12 +20,14 @@ struct RasterScalars {
 };
 
 /// Where the pass marks cells: arrays of `width` cells a row whose cell (0, 0) is the lattice
-/// cell (col0, row0).
+/// cell (col0, row0); and, unless null, which points mark a cell occupied (the obstacles):
+/// bit i % 8 of obstacles[i / 8] for point i, (n + 7) / 8 bytes.
 struct RasterTarget {
   std::uint8_t* occupied;
   std::uint8_t* seen;
   float* max_height;
   int col0, row0, width;
+  std::uint8_t* obstacles;
 };
 
 /// What the pass found: the bounds of the kept points' u / cell and v / cell (before the

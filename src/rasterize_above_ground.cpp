@@ -62,7 +62,8 @@ struct Pass {
     if (avx2) rasterPassAvx2(xyz, cloud.points.size(), scalars, to, kBounds, kMark, r);
     else
 #endif
-      baseline::pass<Lanes4, kBounds, kMark>(xyz, cloud.points.size(), scalars, to, r);
+      if (kMark && to.obstacles) baseline::pass<Lanes4, kBounds, kMark, kMark>(xyz, cloud.points.size(), scalars, to, r);
+      else baseline::pass<Lanes4, kBounds, kMark, false>(xyz, cloud.points.size(), scalars, to, r);
     CellBounds b;
     if (r.lo_c <= r.hi_c) {
       b.lo_c = std::floor(r.lo_c), b.hi_c = std::floor(r.hi_c);
@@ -134,24 +135,29 @@ Canvas& canvasOf(int reach) {
 }
 
 /// Pass 1 finds the extent, pass 2 marks the grid itself.
-GridMap inTwoPasses(const Pass& pass, const GridConfig& config, float sensor_height, PassCounts& counts) {
+GridMap inTwoPasses(const Pass& pass, const GridConfig& config, float sensor_height, std::uint8_t* obstacles,
+                    PassCounts& counts) {
   const auto [bounds, first_counts] = pass.run<true, false>(RasterTarget{});
   counts = first_counts;
   GridMap g = gridSpanning(bounds, config, sensor_height);
-  if (g.occupied.empty()) return g;
+  if (g.occupied.empty()) {
+    // No point kept, so none is an obstacle.
+    if (obstacles) std::memset(obstacles, 0, (pass.cloud.points.size() + 7) / 8);
+    return g;
+  }
   pass.run<false, true>(RasterTarget{g.occupied.data(), g.free.data(), g.max_height.data(),
-                           bounds.firstCol(), bounds.firstRow(), g.cols});
+                           bounds.firstCol(), bounds.firstRow(), g.cols, obstacles});
   freeWhereSeen(g.free.data(), g.occupied.data(), g.free.size());
   return g;
 }
 
 /// One pass into the canvas, then the grid's cells copied out of it and cleared.
 GridMap throughCanvas(const Pass& pass, const GridConfig& config, float sensor_height, Canvas& canvas,
-                      PassCounts& counts) {
+                      std::uint8_t* obstacles, PassCounts& counts) {
   const int reach = canvas.reach, width = canvas.width;
   const auto [bounds, pass_counts] =
       pass.run<true, true>(RasterTarget{canvas.occupied.get(), canvas.seen.get(), canvas.max_height.get(),
-                              -reach, -reach, width});
+                              -reach, -reach, width, obstacles});
   counts = pass_counts;
   if (bounds.empty()) return gridSpanning(bounds, config, sensor_height);
   // Canvas index of lattice cell (col, row).
@@ -195,7 +201,7 @@ GridMap throughCanvas(const Pass& pass, const GridConfig& config, float sensor_h
 RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane,
                                       const GroundConfig& ground,
                                       const ProjectionConfig& projection, const GridConfig& grid,
-                                      RasterWay way, bool allow_avx2) {
+                                      RasterWay way, bool allow_avx2, std::uint8_t* obstacles) {
   RasterizedGround result;
   result.frame = GroundFrame::fromPlane(plane);
   const float inv_cell = inverseCellSize(grid);
@@ -207,9 +213,9 @@ RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane
   const bool auto_one_pass = last_cells ? *last_cells <= cloud.points.size() : cloud.organized();
   PassCounts counts;
   if (reach > 0 && (way == RasterWay::kCanvas || (way == RasterWay::kAuto && auto_one_pass)))
-    result.grid = throughCanvas(pass, grid, plane.offset, canvasOf(reach), counts);
+    result.grid = throughCanvas(pass, grid, plane.offset, canvasOf(reach), obstacles, counts);
   else
-    result.grid = inTwoPasses(pass, grid, plane.offset, counts);
+    result.grid = inTwoPasses(pass, grid, plane.offset, obstacles, counts);
   result.ground_inliers = counts.ground_inliers;
   result.finite_points = counts.finite;
   last_cells = static_cast<std::size_t>(result.grid.cols) * result.grid.rows;

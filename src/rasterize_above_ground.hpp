@@ -2,6 +2,8 @@
 // buildGridMap, without the projected points in between.
 #pragma once
 
+#include <cstdint>
+
 #include "gppc/grid_map.hpp"
 #include "gppc/projection.hpp"
 
@@ -32,12 +34,16 @@ enum class RasterWay {
 /// grid.max_range as validate() bounds it (the lanes' cells are converted to int).
 /// The points are read eight at a time with AVX2 where allow_avx2 and the CPU has it
 /// (avx2Available() in cpu_features.hpp), four at a time otherwise: the same grid either way.
+/// Unless null, `obstacles` ((n + 7) / 8 bytes for n points) receives which points are
+/// obstacles, those projectAboveGround() keeps in `above`: bit i % 8 of byte i / 8 for point
+/// i (the scan's surface fill takes its triangles' corners from them).
 /// Throws InvalidArgument as buildGridMap does.
 [[nodiscard]] RasterizedGround rasterizeAboveGround(const CloudView& cloud, const Plane& plane,
                                                     const GroundConfig& ground,
                                                     const ProjectionConfig& projection,
                                                     const GridConfig& grid,
                                                     RasterWay way = RasterWay::kAuto,
-                                                    bool allow_avx2 = true);
+                                                    bool allow_avx2 = true,
+                                                    std::uint8_t* obstacles = nullptr);
 
 }  // namespace gppc::detail

@@ -41,10 +41,13 @@ struct Lanes8 {
 void rasterPassAvx2(const float* xyz, std::size_t n, const RasterScalars& s, const RasterTarget& to,
                     bool bounds, bool mark, RasterPassResult& out) {
   using avx2::Lanes8;
-  if (bounds && mark) avx2::pass<Lanes8, true, true>(xyz, n, s, to, out);
-  else if (bounds) avx2::pass<Lanes8, true, false>(xyz, n, s, to, out);
-  else if (mark) avx2::pass<Lanes8, false, true>(xyz, n, s, to, out);
-  else avx2::pass<Lanes8, false, false>(xyz, n, s, to, out);
+  const bool obstacles = mark && to.obstacles;
+  if (bounds && obstacles) avx2::pass<Lanes8, true, true, true>(xyz, n, s, to, out);
+  else if (bounds && mark) avx2::pass<Lanes8, true, true, false>(xyz, n, s, to, out);
+  else if (bounds) avx2::pass<Lanes8, true, false, false>(xyz, n, s, to, out);
+  else if (obstacles) avx2::pass<Lanes8, false, true, true>(xyz, n, s, to, out);
+  else if (mark) avx2::pass<Lanes8, false, true, false>(xyz, n, s, to, out);
+  else avx2::pass<Lanes8, false, false, false>(xyz, n, s, to, out);
 }
 
 }  // namespace gppc::detail

@@ -8,6 +8,7 @@
 #include "morphology.hpp"
 #include "rounding.hpp"
 #include "scan_angles.hpp"
+#include "scan_fill.hpp"
 
 namespace gppc {
 
@@ -135,6 +136,14 @@ GridMap fillScanSurface(GridMap grid, const CloudView& cloud, const ScanImage& i
                         const Plane& plane, const GroundConfig& ground,
                         const ProjectionConfig& projection, const ScanConfig& scan,
                         float max_range) {
+  return detail::fillScanSurface(std::move(grid), cloud, image, plane, ground, projection, scan, max_range, nullptr);
+}
+
+namespace detail {
+
+GridMap fillScanSurface(GridMap grid, const CloudView& cloud, const ScanImage& image, const Plane& plane,
+                        const GroundConfig& ground, const ProjectionConfig& projection, const ScanConfig& scan,
+                        float max_range, const std::uint8_t* obstacles) {
   if (grid.cols == 0 || image.rings < 2 || image.columns < 2) return grid;
   if (image.index.size() != static_cast<std::size_t>(image.rings) * image.columns)
     throw InvalidArgument("scan image size differs from its rings x columns");
@@ -153,7 +162,11 @@ GridMap fillScanSurface(GridMap grid, const CloudView& cloud, const ScanImage& i
   const std::uint8_t* kept = kept_buffer.data();
   for (std::size_t i = 0; i < slots; ++i) {
     if (image.index[i] < 0) continue;
-    const Point3f& p = cloud.points[static_cast<std::size_t>(image.index[i])];
+    // Most returns are the floor's: with the rasterization's obstacle bits they are passed
+    // over without their height (a 128-beam scan: 2.6 of 77 M instructions a frame).
+    const auto at = static_cast<std::size_t>(image.index[i]);
+    if (obstacles && !(obstacles[at / 8] >> (at % 8) & 1u)) continue;
+    const Point3f& p = cloud.points[at];
     if (!isFinite(p)) continue;
     const float h = plane.signedDistance(p);
     if (!(h >= std::max(groundBand(ground, p), projection.min_height) && h <= projection.max_height)) continue;
@@ -230,5 +243,7 @@ GridMap fillScanSurface(GridMap grid, const CloudView& cloud, const ScanImage& i
     }
   return grid;
 }
+
+}  // namespace detail
 
 }  // namespace gppc

@@ -6,6 +6,7 @@
 #include <limits>
 #include <random>
 #include <set>
+#include <vector>
 #include <string>
 
 #include "gppc/detector.hpp"
@@ -126,17 +127,35 @@ TEST(BuildGridMap, RejectsPointsTooFarForAGrid) {
 // be left empty for the next frame).
 namespace {
 
+// Whether projectAboveGround() keeps point p in `above` (its documented tests, one by one).
+bool isObstacle(const Point3f& p, const Plane& plane, const DetectorConfig& c) {
+  if (!isFinite(p)) return false;
+  const float h = plane.signedDistance(p);
+  const Eigen::Vector2f uv = GroundFrame::fromPlane(plane).toPlane(p);
+  return h >= std::max(groundBand(c.ground, p), c.projection.min_height) && h <= c.projection.max_height &&
+         uv.squaredNorm() <= c.grid.max_range * c.grid.max_range;
+}
+
 void expectSameAsTwoStages(const CloudView& cloud, const Plane& plane, const DetectorConfig& c) {
   const ProjectionResult p =
       projectAboveGround(cloud, plane, c.ground, c.projection, c.grid.max_range);
   const GridMap staged = buildGridMap(p, c.grid);
+  // Each point's obstacle bit, and as many set as the projection keeps.
+  std::vector<std::uint8_t> want((cloud.points.size() + 7) / 8, 0);
+  for (std::size_t i = 0; i < cloud.points.size(); ++i)
+    if (isObstacle(cloud.points[i], plane, c)) want[i / 8] |= static_cast<std::uint8_t>(1u << (i % 8));
+  std::size_t set = 0;
+  for (const std::uint8_t b : want) set += static_cast<std::size_t>(__builtin_popcount(b));
+  EXPECT_EQ(set, p.above.size());
   using detail::RasterWay;
   for (const bool avx2 : {false, true})
   for (const RasterWay way : {RasterWay::kCanvas, RasterWay::kTwoPasses, RasterWay::kCanvas}) {
     SCOPED_TRACE(way == RasterWay::kCanvas ? "canvas" : "two passes");
     SCOPED_TRACE(avx2 ? "AVX2 where the CPU has it" : "baseline SSE2");
-    const detail::RasterizedGround r =
-        detail::rasterizeAboveGround(cloud, plane, c.ground, c.projection, c.grid, way, avx2);
+    std::vector<std::uint8_t> obstacles(want.size(), 0xA5);  // garbage: every bit must be written
+    const detail::RasterizedGround r = detail::rasterizeAboveGround(cloud, plane, c.ground, c.projection, c.grid,
+                                                                    way, avx2, obstacles.data());
+    EXPECT_EQ(obstacles, want);
     EXPECT_EQ(r.ground_inliers, p.ground_inliers);
     EXPECT_EQ(r.frame.origin, p.frame.origin);
     EXPECT_EQ(r.frame.axis_u, p.frame.axis_u);

@@ -314,3 +314,38 @@ TEST(OrganizeScan, TheRenderersRingFieldGivesTheImageTheElevationsGive) {
     ASSERT_NEAR(el, -15.0f + 2.0f * at[i].first, 0.5f) << "return " << i;
   }
 }
+
+TEST(FillScanSurface, TheDetectorsFillFromTheObstacleBitsIsTheFillOfTheProjection) {
+  // The detector fills the scan's surface from the rasterization's obstacle bits, passing the
+  // floor's returns over: its grid must be the public fill of the staged projection's grid,
+  // cell for cell, on scans of three sensors (a person, a box and the floor; a tilted mount).
+  sim::Scene scene;
+  scene.people.push_back({});
+  scene.people.back().position = {4.0f, 1.0f};
+  scene.boxes.push_back({Eigen::Vector3f(3.0f, -2.0f, 0.3f), Eigen::Vector3f(0.6f, 0.6f, 0.6f), 0.3f});
+  sim::Mount mount;
+  mount.height = 0.8f, mount.pitch_deg = 4.0f;
+  for (const sim::LidarModel& model : {sim::LidarModel::vlp16(), sim::LidarModel::os1_64(),
+                                       sim::LidarModel::uniform(128, -22.5f, 22.5f, 0.35f)}) {
+    const sim::Rendering scan = sim::renderLidar(scene, model, mount, 3);
+    const CloudView cloud{scan.points};
+    DetectorConfig config;
+    config.ground.up = {0, 0, 1};
+    config.ground.noise_growth = 0.0f;
+    config.scan.fill_surface = true;
+    const DetectionResult r = Detector(config).detect(cloud);
+    ASSERT_TRUE(r.ground.found);
+    ASSERT_GT(r.scan_rings, 8);
+    const Plane& plane = r.ground.plane;
+    const GridMap staged = buildGridMap(
+        projectAboveGround(cloud, plane, config.ground, config.projection, config.grid.max_range), config.grid);
+    const GridMap filled = fillScanSurface(staged, cloud, organizeScan(cloud), plane, config.ground,
+                                           config.projection, config.scan, config.grid.max_range);
+    ASSERT_EQ(r.grid.cols, filled.cols);
+    ASSERT_EQ(r.grid.rows, filled.rows);
+    EXPECT_GT(filled.occupiedCount(), staged.occupiedCount() + 100);  // the fill filled
+    EXPECT_EQ(r.grid.occupied, filled.occupied);
+    EXPECT_EQ(r.grid.free, filled.free);
+    EXPECT_EQ(r.grid.max_height, filled.max_height);
+  }
+}
