@@ -1332,10 +1332,14 @@ std::vector<std::vector<Eigen::Vector2f>> regionsOf(const GridMap& g, int join) 
   for (int y = 0; y < g.rows; ++y) {
     const std::uint8_t* row = g.occupied.data() + g.index(0, y);
     int x = 0;
+    // 32 cells a step over the empty rows (a LiDAR's grid: 1.27 million cells, most empty).
+    while (x + 32 <= g.cols && (load8(row + x) | load8(row + x + 8) | load8(row + x + 16) | load8(row + x + 24)) == 0)
+      x += 32;
     while (x + 8 <= g.cols && load8(row + x) == 0) x += 8;
     while (x < g.cols && !row[x]) ++x;
     if (x == g.cols) continue;
     int last = g.cols - 1;
+    while (last >= x + 8 && load8(row + last - 7) == 0) last -= 8;
     while (!row[last]) --last;
     box.x0 = std::min(box.x0, x), box.x1 = std::max(box.x1, last + 1);
     box.y0 = std::min(box.y0, y), box.y1 = std::max(box.y1, y + 1);
