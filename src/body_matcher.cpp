@@ -18,6 +18,7 @@
 #endif
 
 #include "cpu_features.hpp"
+#include "credit_bound.hpp"
 #include "lanes.hpp"
 #include "morphology.hpp"
 #include "point_stats.hpp"
@@ -1249,6 +1250,8 @@ struct BodyMatcher::Impl {
   int angles = 72;
   std::vector<float> template_axis;          // principal axis of each template [rad]
   std::vector<float> template_reach;         // farthest body cell from the centroid [cells]
+  std::vector<int> template_top;             // highest expected height of a body cell [kHeightUnit]
+  std::vector<std::size_t> template_least_cells;  // body cells of the rotation with the fewest
   float max_template_reach = 0.0f;
   std::vector<std::vector<Rotated>> fine;    // [template][angle]
   std::vector<std::vector<Rotated>> coarse;  // [template][angle]
@@ -1310,6 +1313,16 @@ BodyMatcher::BodyMatcher(TemplateBank bank, const MatchConfig& config, const Com
         throw InvalidArgument(fmt::format("template {} is too large: {} cells with its ring at half resolution, "
                                           "at most 65535", t.name, hull_cells));
     }
+    // The highest height any rotation expects of a body cell (see the credit bound in
+    // searchSeed()).
+    int top = 0;
+    std::size_t least_cells = f.front().cells;  // ... and the fewest cells a rotation has
+    for (const Rotated& r : f) {
+      for (const std::int16_t h : r.wide_h) top = std::max(top, static_cast<int>(h));
+      least_cells = std::min(least_cells, r.cells);
+    }
+    impl_->template_top.push_back(top);
+    impl_->template_least_cells.push_back(least_cells);
     impl_->fine.push_back(std::move(f));
     impl_->coarse.push_back(std::move(c));
   }
@@ -1512,16 +1525,45 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   // the seed 5000 lidar scans. Distances of the occupied cells from the seed, sorted, give x.
   const float search_reach = std::max(seed.along, seed.across) + 3.0f;
   const float max_reach = search_reach + max_template_reach;
+  //
+  // A cell higher than every height the template expects earns less than 1: one h units (mm)
+  // above the template's highest, e units, earns at most 0.5 + 0.5 max(0, 1 - (h - e) / 120)
+  // (its first-pass credit, kOccupiedBase and kHeightWeight). A template passing the count is
+  // skipped too when the best of these credits cannot score the threshold: with x cells, the
+  // x best credits' sum over sqrt(n max(x, kMinKnown n)), at most, over every x, with n the
+  // fewest body cells of any rotation (detail::creditBound(); exact in the same sense). A box, a
+  // chair's seat or a standing person within reach earns half a cell's credit a cell: the
+  // 128-beam scan's box took two thirds of its coarse placements, every template of it pruned
+  // placement by placement (3 frames: 220.7 -> 191.7 M instructions; five_people 188.2 ->
+  // 151.4 M, paper16 and random the same; the comparison set, the seed 9100 and the seed 5000
+  // reports unchanged). The heights are counted over the whole search's reach, for every
+  // template (more cells than a template's own reach holds: a looser bound, still a bound), from
+  // 0 to every template's top and kCreditUnits more, the last bin holding every height above
+  // (they all earn kOccupiedBase only).
+  const int height_bins = *std::max_element(template_top.begin(), template_top.end()) + kCreditUnits + 2;
   std::vector<float> distances;
+  std::vector<int> at_or_below(static_cast<std::size_t>(height_bins) + 1, 0);  // [h + 1]: cells no higher than h
   const int x0 = std::max(fine_map.x0, static_cast<int>(seed.center.x() - max_reach));
   const int x1 = std::min(fine_map.x0 + fine_map.cols - 1, static_cast<int>(seed.center.x() + max_reach) + 1);
   const int y0 = std::max(fine_map.y0, static_cast<int>(seed.center.y() - max_reach));
   const int y1 = std::min(fine_map.y0 + fine_map.rows - 1, static_cast<int>(seed.center.y() + max_reach) + 1);
   for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x)
-      if (fine_map.state[static_cast<std::size_t>(y - fine_map.y0) * fine_map.cols + (x - fine_map.x0)] == kOccupied)
-        distances.push_back((Eigen::Vector2f(x, y) - seed.center).norm());
+    for (int x = x0; x <= x1; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y - fine_map.y0) * fine_map.cols + (x - fine_map.x0);
+      if (fine_map.state[i] != kOccupied) continue;
+      distances.push_back((Eigen::Vector2f(x, y) - seed.center).norm());
+      const int h = fine_map.top_units[static_cast<std::size_t>(fine_map.at(x, y))];  // occupied: its height
+      ++at_or_below[static_cast<std::size_t>(std::min(h, height_bins - 1)) + 1];
+    }
   std::sort(distances.begin(), distances.end());
+  for (int h = 0; h < height_bins; ++h) at_or_below[static_cast<std::size_t>(h) + 1] += at_or_below[static_cast<std::size_t>(h)];
+  // Whether template t's best credits could score the threshold (see above).
+  const auto creditsCanScore = [&](int t) {
+    return detail::creditBound(at_or_below.data(), height_bins, static_cast<int>(distances.size()),
+                               template_top[static_cast<std::size_t>(t)],
+                               static_cast<float>(template_least_cells[static_cast<std::size_t>(t)]), kMinKnown,
+                               kScoreUnits, kCreditUnits, config.score_threshold) >= config.score_threshold;
+  };
 
   // The rotation that lays template t's principal axis along the region's (one of two).
   const auto alongAxis = [&](int t) {
@@ -1546,6 +1588,7 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
                                          search_reach + template_reach[t]) - distances.begin();
     const float occupied = static_cast<float>(within), n = static_cast<float>(fine[t][0].cells);
     if (occupied / std::sqrt(n * std::max(occupied, kMinKnown * n)) < config.score_threshold) continue;
+    if (!creditsCanScore(t)) continue;
     float probe = 0.0f;
     if (seed.elongated) {
       const float bar = probes.size() >= kKeep ? probes[kKeep - 1] : 0.0f;

@@ -17,6 +17,7 @@ gppc_test(test_grid_map)
 target_include_directories(test_grid_map PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the detector's rasterization
 gppc_test(test_scan_surface)
 gppc_test(test_body_matcher)
+target_include_directories(test_body_matcher PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the credit bound
 gppc_test(test_morphology)
 target_include_directories(test_morphology PRIVATE ${PROJECT_SOURCE_DIR}/src)  # an internal header
 gppc_test(test_scan_angles)

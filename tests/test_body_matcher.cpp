@@ -2,11 +2,14 @@
 // circle, with the head end right; and stays quiet on shapes that are not bodies.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include "gppc/body_matcher.hpp"
+#include "credit_bound.hpp"
 
 using namespace gppc;
 
@@ -306,6 +309,94 @@ TEST(BodyMatcher, AHalfSeenBodyAboveTheBarIsNotSkipped) {
   ASSERT_EQ(found.size(), 1u) << "share " << share << ", score at the truth " << at_truth;
   EXPECT_GE(found[0].score, config.score_threshold);
   EXPECT_LT((found[0].center - centre).norm(), 0.5f);
+}
+
+namespace {
+
+constexpr int kScoreUnits = 240, kCreditUnits = 120;  // body_matcher.cpp's first-pass units
+
+/// creditBound() of cells of the given heights [mm], with the cumulative counts it reads.
+float creditBoundOf(const std::vector<int>& heights, int top, float n) {
+  const int bins = top + kCreditUnits + 2;
+  std::vector<int> at_or_below(static_cast<std::size_t>(bins) + 1, 0);
+  for (const int h : heights) ++at_or_below[static_cast<std::size_t>(std::clamp(h, 0, bins - 1)) + 1];
+  for (int h = 0; h < bins; ++h) at_or_below[static_cast<std::size_t>(h) + 1] += at_or_below[static_cast<std::size_t>(h)];
+  return detail::creditBound(at_or_below.data(), bins, static_cast<int>(heights.size()), top, n, 0.3f, kScoreUnits,
+                             kCreditUnits);
+}
+
+}  // namespace
+
+TEST(CreditBound, IsTheBestSubsetsBoundByBruteForce) {
+  // Every x, the x best credits' sum over sqrt(n max(x, 0.3 n)), the best of them: the bound
+  // may exceed it only where 0.3 n falls between two counts (it evaluates the bound there).
+  std::mt19937 rng(77);
+  std::uniform_int_distribution<int> height(0, 900), top(150, 550), count(0, 600), size(100, 1500);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int t = top(rng);
+    const float n = static_cast<float>(size(rng));
+    std::vector<int> heights(static_cast<std::size_t>(count(rng)));
+    for (int& h : heights) h = trial % 3 ? height(rng) : t + height(rng) % 200;  // many just above the top
+    std::vector<float> credit;
+    for (const int h : heights)
+      credit.push_back(static_cast<float>(kScoreUnits - std::clamp(h - t, 0, kCreditUnits)) / kScoreUnits);
+    std::sort(credit.begin(), credit.end(), std::greater<>());
+    float brute = 0.0f, sum = 0.0f;
+    for (std::size_t x = 1; x <= credit.size(); ++x) {
+      sum += credit[x - 1];
+      brute = std::max(brute, sum / std::sqrt(n * std::max(static_cast<float>(x), 0.3f * n)));
+    }
+    const float bound = creditBoundOf(heights, t, n);
+    ASSERT_GE(bound, brute - 1e-5f) << trial;
+    ASSERT_LE(bound, brute + 1.0f / std::sqrt(0.3f * n * n) + 1e-5f) << trial;
+  }
+}
+
+TEST(CreditBound, BoundsTheMatchersScoresOverHighThings) {
+  // Over a body raised 4 and 10 cm above its template's heights and over a box 0.6 m high
+  // (0.7 by 0.5 m), no
+  // placement of the template, at any rotation and position near the object, scores above the
+  // bound of the object's cells (the bound with the rotations' cell count a few percent under
+  // the template's: they resample it). With the box the bound is under the default bar, which
+  // is what lets the search skip such things.
+  TemplateBank bank = makeDefaultTemplateBank(0.02f, std::vector<float>{1.75f});
+  bank.templates.resize(1);
+  const BodyTemplate& t = bank.templates[0];
+  const BodyMatcher matcher(bank, MatchConfig{});
+  const float highest = *std::max_element(t.height.begin(), t.height.end());
+  const int top = static_cast<int>(std::lround(highest / 0.001f));
+  const float n = 0.97f * static_cast<float>(t.area());
+  const Eigen::Vector2f centre(2.0f, 2.0f);
+  const GridMap body = gridWithBody({1.75f, 1.0f}, standardPoses()[0], centre, 0.7f);
+  GridMap box = body;
+  for (std::size_t i = 0; i < box.occupied.size(); ++i) box.occupied[i] = 0, box.free[i] = 1, box.max_height[i] = 0;
+  for (int r = 0; r < box.rows; ++r)
+    for (int c = 0; c < box.cols; ++c) {
+      const Eigen::Vector2f p = box.cellCenter(static_cast<float>(c), static_cast<float>(r)) - centre;
+      if (std::abs(p.x()) < 0.35f && std::abs(p.y()) < 0.25f)
+        box.occupied[box.index(c, r)] = 1, box.free[box.index(c, r)] = 0, box.max_height[box.index(c, r)] = 0.6f;
+    }
+  for (const float raise : {0.04f, 0.10f, -1.0f}) {
+    SCOPED_TRACE(raise);
+    GridMap g = raise < 0.0f ? box : body;
+    std::vector<int> heights;
+    for (std::size_t i = 0; i < g.occupied.size(); ++i)
+      if (g.occupied[i]) {
+        if (raise > 0.0f) g.max_height[i] += raise;
+        heights.push_back(static_cast<int>(std::lround(g.max_height[i] / 0.001f)));
+      }
+    const float bound = creditBoundOf(heights, top, n);
+    const Eigen::Vector2f cell = g.toCell(centre);
+    float best = 0.0f;
+    for (int a = 0; a < 72; a += 4)  // every 20 deg and 4 cm (scoreAt builds the levels each call)
+      for (int dr = -2; dr <= 2; dr += 2)
+        for (int dc = -2; dc <= 2; dc += 2)
+          best = std::max(best, matcher.scoreAt(g, 0, a * 5.0f * float(M_PI) / 180.0f, std::round(cell.x()) + dc,
+                                                std::round(cell.y()) + dr));
+    EXPECT_LE(best, bound) << "bound " << bound;
+    if (raise > 0.0f) EXPECT_GT(best, 0.5f * bound) << "bound " << bound;  // near the scores, not vacuous
+    else EXPECT_LT(bound, MatchConfig{}.score_threshold);  // (a flat box scores nothing: no relief)
+  }
 }
 
 TEST(BodyMatcher, RefusesATemplateTooLargeForItsCounts) {
