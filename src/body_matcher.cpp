@@ -1534,8 +1534,8 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   // fewest body cells of any rotation (detail::creditBound(); exact in the same sense). A box, a
   // chair's seat or a standing person within reach earns half a cell's credit a cell: the
   // 128-beam scan's box took two thirds of its coarse placements, every template of it pruned
-  // placement by placement (3 frames: 220.7 -> 191.7 M instructions; five_people 188.2 ->
-  // 151.4 M, paper16 and random the same; the comparison set, the seed 9100 and the seed 5000
+  // placement by placement (3 frames: 220.7 -> 192.3 M instructions; five_people 188.2 ->
+  // 151.9 M, paper16 81.9 -> 82.1 M; the comparison set, the seed 9100 and the seed 5000
   // reports unchanged). The heights are counted over the whole search's reach, for every
   // template (more cells than a template's own reach holds: a looser bound, still a bound), from
   // 0 to every template's top and kCreditUnits more, the last bin holding every height above
