@@ -1523,6 +1523,9 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   // templates over half-seen bodies that would have scored above the bar, which on LiDAR scans
   // (the near half of a body seen) cost recall, 0.904 against 0.933 at the same threshold on
   // the seed 5000 lidar scans. Distances of the occupied cells from the seed, sorted, give x.
+  // n is the fewest body cells of any rotation (rotations resample the template, a few percent
+  // either way): it was the first rotation's, which is no bound for a rotation with fewer cells
+  // (the seed 9100 makehuman_lidar axis error, 10.0 -> 9.9 deg, when it was made the fewest).
   const float search_reach = std::max(seed.along, seed.across) + 3.0f;
   const float max_reach = search_reach + max_template_reach;
   //
@@ -1586,7 +1589,7 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   for (int t = 0; t < static_cast<int>(bank.templates.size()); ++t) {
     const auto within = std::upper_bound(distances.begin(), distances.end(),
                                          search_reach + template_reach[t]) - distances.begin();
-    const float occupied = static_cast<float>(within), n = static_cast<float>(fine[t][0].cells);
+    const float occupied = static_cast<float>(within), n = static_cast<float>(template_least_cells[t]);
     if (occupied / std::sqrt(n * std::max(occupied, kMinKnown * n)) < config.score_threshold) continue;
     if (!creditsCanScore(t)) continue;
     float probe = 0.0f;

@@ -14,7 +14,8 @@ namespace gppc::detail {
 /// above it score_units - min(h, credit_units) units (its height credit, less a unit a
 /// millimetre), and x cells' sum is normalised by sqrt(n max(x, min_share n)). The best x cells
 /// for every x: within a run of equal credits the bound is largest at the run's ends, or where
-/// x reaches min_share n (below it the bound grows with x).
+/// x reaches min_share n (below it the bound grows with x; with the matcher's credits, half a
+/// cell's at least, that point never is the largest, but the bound holds for any credits).
 /// at_or_below[h + 1] counts the cells no higher than h, for h up to top + credit_units - 1
 /// (< bins); `cells` counts them all. Stops once the bound reaches `bar`, and returns it then.
 inline float creditBound(const int* at_or_below, int bins, int cells, int top, float n, float min_share,
