@@ -1,7 +1,6 @@
 #include "gppc/scan_surface.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 
 #include "gppc/ground_plane.hpp"
@@ -163,7 +162,7 @@ GridMap fillScanSurface(GridMap grid, const CloudView& cloud, const ScanImage& i
   for (std::size_t i = 0; i < slots; ++i) {
     if (image.index[i] < 0) continue;
     // Most returns are the floor's: with the rasterization's obstacle bits they are passed
-    // over without their height (a 128-beam scan: 2.6 of 77 M instructions a frame).
+    // over without their height (a 128-beam scan: 230.3 -> 224.4 M instructions in 3 frames).
     const auto at = static_cast<std::size_t>(image.index[i]);
     if (obstacles && !(obstacles[at / 8] >> (at % 8) & 1u)) continue;
     const Point3f& p = cloud.points[at];

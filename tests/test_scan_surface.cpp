@@ -51,6 +51,15 @@ SyntheticScan syntheticScan(int beams, float step_deg, float phase_deg, float dr
   return out;
 }
 
+/// A person lying 4 m from the sensor and a box 0.6 m high beside it, on the floor.
+sim::Scene personAndBox() {
+  sim::Scene scene;
+  scene.people.push_back({});
+  scene.people.back().position = {4.0f, 1.0f};
+  scene.boxes.push_back({Eigen::Vector3f(3.0f, -2.0f, 0.3f), Eigen::Vector3f(0.6f, 0.6f, 0.6f), 0.3f});
+  return scene;
+}
+
 /// The image position (ring, column) of every point of the image.
 std::vector<std::pair<int, int>> positions(const ScanImage& image, std::size_t points) {
   std::vector<std::pair<int, int>> at(points, {-1, -1});
@@ -291,10 +300,7 @@ TEST(OrganizeScan, TheRenderersRingFieldGivesTheImageTheElevationsGive) {
   sim::LidarModel model = sim::LidarModel::vlp16();
   model.elevations_deg.clear();
   for (int k = 0; k < 16; ++k) model.elevations_deg.push_back(-15.0f + 2.0f * static_cast<float>(k * 5 % 16));
-  sim::Scene scene;
-  scene.people.push_back({});
-  scene.people.back().position = {4.0f, 1.0f};
-  scene.boxes.push_back({Eigen::Vector3f(3.0f, -2.0f, 0.3f), Eigen::Vector3f(0.6f, 0.6f, 0.6f), 0.3f});
+  const sim::Scene scene = personAndBox();
   sim::Mount mount;
   mount.height = 0.8f, mount.pitch_deg = 0.0f;
   const sim::Rendering scan = sim::renderLidar(scene, model, mount, 2);
@@ -319,10 +325,7 @@ TEST(FillScanSurface, TheDetectorsFillFromTheObstacleBitsIsTheFillOfTheProjectio
   // The detector fills the scan's surface from the rasterization's obstacle bits, passing the
   // floor's returns over: its grid must be the public fill of the staged projection's grid,
   // cell for cell, on scans of three sensors (a person, a box and the floor; a tilted mount).
-  sim::Scene scene;
-  scene.people.push_back({});
-  scene.people.back().position = {4.0f, 1.0f};
-  scene.boxes.push_back({Eigen::Vector3f(3.0f, -2.0f, 0.3f), Eigen::Vector3f(0.6f, 0.6f, 0.6f), 0.3f});
+  const sim::Scene scene = personAndBox();
   sim::Mount mount;
   mount.height = 0.8f, mount.pitch_deg = 4.0f;
   for (const sim::LidarModel& model : {sim::LidarModel::vlp16(), sim::LidarModel::os1_64(),
