@@ -22,6 +22,7 @@
 #include "lanes.hpp"
 #include "morphology.hpp"
 #include "point_stats.hpp"
+#include "ray_cells.hpp"
 #include "rounding.hpp"
 
 namespace gppc {
@@ -929,6 +930,7 @@ void markOccluded(LevelMap& m, const GridMap& g) {
   // bit 0 set, so eight cells without it are passed over at once.
   static_assert((kUnknown & 1) == 0 && (kOccupied & 1) == 1 && (kFree & 1) == 0 && (kOccluded & 1) == 0);
   constexpr std::uint64_t kBit0 = 0x0101010101010101ULL;
+  const detail::CellRect level{m.x0, m.y0, m.x0 + m.cols, m.y0 + m.rows};  // a ray stops at its edge
   for (int y = m.y0; y < m.y0 + m.rows; ++y)
     for (int x = m.x0; x < m.x0 + m.cols; ++x) {
       const std::size_t i = static_cast<std::size_t>(y - m.y0) * m.cols + (x - m.x0);
@@ -945,13 +947,10 @@ void markOccluded(LevelMap& m, const GridMap& g) {
       const float length = std::min(kMaxShadow, d * h / (H - h));
       const Eigen::Vector2f dir = ray.normalized();
       const int steps = static_cast<int>(length / cell);
-      for (int s = 1; s <= steps; ++s) {
-        const int px = static_cast<int>(detail::roundHalfAway(x + dir.x() * s));
-        const int py = static_cast<int>(detail::roundHalfAway(y + dir.y() * s));
-        if (!m.contains(px, py)) break;
+      detail::forEachRayCell(x, y, dir.x(), dir.y(), steps, level, [&](int px, int py) {
         auto& st = m.state[static_cast<std::size_t>(py - m.y0) * m.cols + (px - m.x0)];
         if (st == kUnknown) st = kOccluded;
-      }
+      });
     }
 }
 

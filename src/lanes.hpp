@@ -42,6 +42,13 @@ inline LaneMask floorOfLanes(Lanes x) {
   const LaneMask i = __builtin_convertvector(x, LaneMask);
   return i + (__builtin_convertvector(i, Lanes) > x);  // a true comparison is -1
 }
+/// roundHalfAway() (rounding.hpp) of each lane, for |v| < 2^23: v less its truncation is exact
+/// there, in float as in double.
+inline LaneMask roundLanes(Lanes v) {
+  const LaneMask i = __builtin_convertvector(v, LaneMask);
+  const Lanes f = v - __builtin_convertvector(i, Lanes);
+  return i - (f >= 0.5f) + (f <= -0.5f);  // a true comparison is -1
+}
 /// The square root of each lane (sqrtps), correctly rounded as std::sqrt.
 inline Lanes sqrtOfLanes(Lanes v) {
 #if defined(__SSE2__)

@@ -55,13 +55,6 @@ inline LaneMask nearEdgeLanes(Lanes v, float margin) {
   return absOf(f - 0.5f) < margin;
 }
 
-/// roundHalfAway() of each lane, for |v| < 2^23 (v less its truncation is exact there).
-inline LaneMask roundLanes(Lanes v) {
-  const LaneMask i = __builtin_convertvector(v, LaneMask);
-  const Lanes f = v - __builtin_convertvector(i, Lanes);
-  return i - (f >= 0.5f) + (f <= -0.5f);  // a true comparison is -1
-}
-
 /// The library formula of elevationLanes(): lround((el + 90) / bin_deg) clamped to [0, bins),
 /// with el the elevation of (x, y, z) in degrees as std::atan2(z, std::hypot(x, y)) gives it
 /// for float coordinates.

@@ -22,6 +22,8 @@ gppc_test(test_morphology)
 target_include_directories(test_morphology PRIVATE ${PROJECT_SOURCE_DIR}/src)  # an internal header
 gppc_test(test_scan_angles)
 target_include_directories(test_scan_angles PRIVATE ${PROJECT_SOURCE_DIR}/src)
+gppc_test(test_ray_cells)
+target_include_directories(test_ray_cells PRIVATE ${PROJECT_SOURCE_DIR}/src)
 gppc_test(test_detector)
 target_include_directories(test_detector PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the ground stage as the detector runs it
 # The AVX2 object links no symbol that baseline code could take (see the script).
