@@ -1,6 +1,7 @@
-// The cells of a straight walk over a grid, four steps at a time in float lanes: the matcher's
+// The cells of straight walks over a grid, four steps at a time in float lanes: the matcher's
 // shadow rays (markOccluded() in body_matcher.cpp) take about 90,000 steps a 128-beam scan,
-// and rounding two coordinates a step one at a time was a third of its fine level's work.
+// and rounding two coordinates a step one at a time was a third of its fine level's work; the
+// scan fill's triangle edges (scan_surface.cpp) take about 40,000.
 #pragma once
 
 #include <algorithm>
@@ -33,6 +34,25 @@ void forEachRayCell(int x, int y, float dx, float dy, int steps, const CellRect&
     const int run = __builtin_ctz(static_cast<unsigned>(~inside | 1 << n));
     for (int j = 0; j < run; ++j) visit(static_cast<int>(px[j]), static_cast<int>(py[j]));
     if (run < n) return;
+  }
+}
+
+/// visit(col, row, h) for the points k = 0, 1, ..., steps of the segment from a to b, in order:
+/// with t = k / steps, col = roundHalfAway(a.col + t * (b.col - a.col)), row likewise, and
+/// h = a.h + t * (b.h - a.h), each in float as a scalar loop writes it (the tests compare with
+/// one). For coordinates of magnitude under 2^23 and steps under 2^24.
+template <class Visit>
+void forEachSegmentPoint(float a_col, float a_row, float a_h, float b_col, float b_row, float b_h, int steps,
+                         Visit&& visit) {
+  const Lanes col0 = broadcast(a_col), row0 = broadcast(a_row), h0 = broadcast(a_h);
+  const Lanes d_col = broadcast(b_col - a_col), d_row = broadcast(b_row - a_row), d_h = broadcast(b_h - a_h);
+  const Lanes n = broadcast(static_cast<float>(steps));
+  for (int k = 0; k <= steps; k += kLanes) {
+    const Lanes t = (broadcast(static_cast<float>(k)) + Lanes{0.0f, 1.0f, 2.0f, 3.0f}) / n;
+    const LaneMask col = roundLanes(col0 + t * d_col), row = roundLanes(row0 + t * d_row);
+    const Lanes h = h0 + t * d_h;
+    const int count = std::min(kLanes, steps - k + 1);
+    for (int j = 0; j < count; ++j) visit(static_cast<int>(col[j]), static_cast<int>(row[j]), h[j]);
   }
 }
 

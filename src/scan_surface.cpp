@@ -5,7 +5,7 @@
 
 #include "gppc/ground_plane.hpp"
 #include "morphology.hpp"
-#include "rounding.hpp"
+#include "ray_cells.hpp"
 #include "scan_angles.hpp"
 #include "scan_fill.hpp"
 
@@ -194,11 +194,7 @@ GridMap fillScanSurface(GridMap grid, const CloudView& cloud, const ScanImage& i
   const auto drawEdge = [&](const Vertex& a, const Vertex& b) {
     const float len = std::hypot(a.col - b.col, a.row - b.row);
     const int steps = std::max(1, static_cast<int>(std::ceil(2.0f * len)));
-    for (int k = 0; k <= steps; ++k) {
-      const float t = static_cast<float>(k) / steps;
-      mark(static_cast<int>(detail::roundHalfAway(a.col + t * (b.col - a.col))),
-           static_cast<int>(detail::roundHalfAway(a.row + t * (b.row - a.row))), a.h + t * (b.h - a.h));
-    }
+    detail::forEachSegmentPoint(a.col, a.row, a.h, b.col, b.row, b.h, steps, mark);
   };
   const auto fillTriangle = [&](const Vertex& a, const Vertex& b, const Vertex& c) {
     const float area = (b.col - a.col) * (c.row - a.row) - (c.col - a.col) * (b.row - a.row);

@@ -1,6 +1,7 @@
-// The shadow rays' walk in float lanes (src/ray_cells.hpp) against the scalar loop it replaces:
-// the same cells in the same order for every ray, with steps on exact halves, rays that leave
-// the rectangle on any side and on its first step, and walks of 0 to 9 steps.
+// The shadow rays' walk and the scan fill's edges in float lanes (src/ray_cells.hpp) against the
+// scalar loops they replace: the same cells in the same order for every ray and edge, with
+// steps on exact halves, rays that leave the rectangle on any side and on their first step,
+// and walks of 0 to 9 steps.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -67,6 +68,40 @@ TEST(RayCells, RoundHalvesAwayFromZero) {
   // A ray whose first step leaves the rectangle visits nothing; one whose fifth does, four.
   EXPECT_TRUE(inLanes(0, 0, 1.0f, 0.0f, 8, CellRect{0, 0, 1, 1}).empty());
   EXPECT_EQ(inLanes(0, 0, 1.0f, 0.0f, 8, CellRect{0, 0, 5, 1}).size(), 4u);
+}
+
+struct Point {
+  int col, row;
+  float h;
+  bool operator==(const Point&) const = default;
+};
+
+TEST(RayCells, SegmentPointsAreTheScalarLoopsOnRandomEdges) {
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<float> at(-600.0f, 600.0f), offset(-40.0f, 40.0f), height(-0.1f, 1.5f);
+  std::size_t points = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const float ac = at(rng), ar = at(rng), ah = height(rng);
+    // Every fourth edge between cell centres and halves, so that rounding meets exact halves.
+    const bool halves = i % 4 == 0;
+    const float bc = halves ? std::round(ac) + 0.5f * std::round(offset(rng)) : ac + offset(rng);
+    const float br = halves ? std::round(ar) - 0.5f * std::round(offset(rng)) : ar + offset(rng);
+    const float a_col = halves ? std::round(ac) : ac, a_row = halves ? std::round(ar) : ar, bh = height(rng);
+    const int steps = std::max(1, static_cast<int>(std::ceil(2.0f * std::hypot(a_col - bc, a_row - br))));
+    // The loop the scan fill's drawEdge had.
+    std::vector<Point> want;
+    for (int k = 0; k <= steps; ++k) {
+      const float t = static_cast<float>(k) / steps;
+      want.push_back({static_cast<int>(gppc::detail::roundHalfAway(a_col + t * (bc - a_col))),
+                      static_cast<int>(gppc::detail::roundHalfAway(a_row + t * (br - a_row))), ah + t * (bh - ah)});
+    }
+    std::vector<Point> got;
+    gppc::detail::forEachSegmentPoint(a_col, a_row, ah, bc, br, bh, steps,
+                                      [&](int c, int r, float h) { got.push_back({c, r, h}); });
+    ASSERT_EQ(got, want) << "edge " << i;
+    points += got.size();
+  }
+  EXPECT_GT(points, 1000000u);
 }
 
 }  // namespace
