@@ -596,13 +596,14 @@ using Wide16 = std::int16_t __attribute__((vector_size(32)));
 
 /// A rotation's runs (Rotated::runs, then Rotated::hull_runs) as the entries of a level's
 /// bound_prefix they read, relative to a placement's own entry: each run's first entry and the
-/// one past its end. Worked out once per rotation and level, at the first placement that needs
-/// them, and read at every other: a search places a rotation at dozens of positions, and the
-/// runs' offsets were half of the work of a placement that passed the screen.
+/// one past its end, in bytes (so that a read needs no scaling of its index). Worked out once
+/// per rotation and level, at the first placement that needs them, and read at every other: a
+/// search places a rotation at dozens of positions, and the runs' offsets were half of the work
+/// of a placement that passed the screen.
 struct RunEntries {
   const Rotated* rotated = nullptr;  // whose (none yet)
   std::ptrdiff_t entries = 0;        // for a level whose rows have this many entries
-  std::vector<std::ptrdiff_t> at;    // first and past-the-end entry of each run
+  std::vector<std::ptrdiff_t> at;    // first and past-the-end entry of each run [bytes]
   std::size_t body = 0;              // runs of the body; the hull's follow
 
   void update(const Rotated& t, std::ptrdiff_t row_entries) {
@@ -610,10 +611,11 @@ struct RunEntries {
     rotated = &t, entries = row_entries, body = t.runs.size();
     at.resize(2 * (t.runs.size() + t.hull_runs.size()));
     std::ptrdiff_t* out = at.data();
+    constexpr auto kBytes = static_cast<std::ptrdiff_t>(sizeof(PrefixLanes));
     for (const std::vector<Run>* runs : {&t.runs, &t.hull_runs})
       for (const Run& r : *runs) {
         const std::ptrdiff_t o = static_cast<std::ptrdiff_t>(r.dr) * row_entries + r.dc;
-        *out++ = o, *out++ = o + r.length;
+        *out++ = o * kBytes, *out++ = (o + r.length) * kBytes;
       }
   }
 };
@@ -798,12 +800,17 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
         if (ring_now && !m.bound_prefix.empty()) {
           by_runs = true;
           run_entries.update(t, m.stride + 1);
-          const PrefixLanes* sums = m.bound_prefix.data() + m.prefixAt(col, row);
-          // Two runs a step, in two sums: the loop's own instructions were a third of it.
-          const auto sumOf = [sums](const std::ptrdiff_t* at, const std::ptrdiff_t* end) {
+          const char* sums = reinterpret_cast<const char*>(m.bound_prefix.data() + m.prefixAt(col, row));
+          const auto entry = [sums](std::ptrdiff_t bytes) { return *reinterpret_cast<const PrefixLanes*>(sums + bytes); };
+          // Four runs a step, in two sums: the loop's own instructions were a third of it at one
+          // run a step. (The sums wrap, so their order does not matter.)
+          const auto sumOf = [&entry](const std::ptrdiff_t* at, const std::ptrdiff_t* end) {
             PrefixLanes first{}, second{};
-            for (; end - at >= 4; at += 4) first += sums[at[1]] - sums[at[0]], second += sums[at[3]] - sums[at[2]];
-            if (at != end) first += sums[at[1]] - sums[at[0]];
+            for (; end - at >= 8; at += 8) {
+              first += (entry(at[1]) - entry(at[0])) + (entry(at[5]) - entry(at[4]));
+              second += (entry(at[3]) - entry(at[2])) + (entry(at[7]) - entry(at[6]));
+            }
+            for (; at != end; at += 2) first += entry(at[1]) - entry(at[0]);
             return first + second;
           };
           const std::ptrdiff_t* at = run_entries.at.data();
