@@ -100,6 +100,13 @@ void pass(const float* xyz, std::size_t n, const RasterScalars& s, const RasterT
   F lo_c = none_lo, lo_r = none_lo, hi_c = none_hi, hi_r = none_hi;
   I floor_count{}, finite_count{};
   const I col0 = I{} + to.col0, row0 = I{} + to.row0;
+  // The target's arrays in locals: a store through a byte pointer may alias anything, the
+  // target itself included, so the compiler would load its pointers again after every mark.
+  std::uint8_t* const seen = to.seen;
+  std::uint8_t* const occupied = to.occupied;
+  float* const max_height = to.max_height;
+  std::uint8_t* const obstacles = to.obstacles;
+  const int width = to.width;
   const auto visit = [&](F x, F y, F z, std::size_t first) [[gnu::always_inline]] {
     const Classified<L> p = classify<L>(x, y, z, c);
     const I kept = p.floor | p.above;
@@ -107,7 +114,7 @@ void pass(const float* xyz, std::size_t n, const RasterScalars& s, const RasterT
     finite_count -= (x * 0.0f + (y * 0.0f + z * 0.0f)) == F{};  // x * 0 is 0 when x is finite
     if constexpr (kMark) {
       if constexpr (kObstacles) {  // W points from `first`, a multiple of W, within one byte
-        std::uint8_t& byte = to.obstacles[first / 8];
+        std::uint8_t& byte = obstacles[first / 8];
         const unsigned shift = static_cast<unsigned>(first % 8);
         byte = static_cast<std::uint8_t>((shift == 0 ? 0u : byte) | static_cast<unsigned>(L::bits(p.above)) << shift);
       }
@@ -124,15 +131,15 @@ void pass(const float* xyz, std::size_t n, const RasterScalars& s, const RasterT
       lo_r = kept_row < lo_r ? kept_row : lo_r, hi_r = hi_r < kept_row ? kept_row : hi_r;
     }
     if constexpr (kMark) {
-      const I cell = (floorOf<L>(row) - row0) * to.width + (floorOf<L>(col) - col0);  // < 2^26 cells
+      const I cell = (floorOf<L>(row) - row0) * width + (floorOf<L>(col) - col0);  // < 2^26 cells
       const int floor_bits = L::bits(p.floor), above_bits = L::bits(p.above);
       for (int j = 0; j < W; ++j) {
         const auto i = static_cast<std::size_t>(cell[j]);
         if (floor_bits >> j & 1) {
-          to.seen[i] = 1;
+          seen[i] = 1;
         } else if (above_bits >> j & 1) {
-          to.occupied[i] = 1;
-          if (to.max_height[i] < p.h[j]) to.max_height[i] = p.h[j];  // std::max's choice
+          occupied[i] = 1;
+          if (max_height[i] < p.h[j]) max_height[i] = p.h[j];  // std::max's choice
         }
       }
     }
