@@ -938,6 +938,8 @@ void markOccluded(LevelMap& m, const GridMap& g) {
   static_assert((kUnknown & 1) == 0 && (kOccupied & 1) == 1 && (kFree & 1) == 0 && (kOccluded & 1) == 0);
   constexpr std::uint64_t kBit0 = 0x0101010101010101ULL;
   const detail::CellRect level{m.x0, m.y0, m.x0 + m.cols, m.y0 + m.rows};  // a ray stops at its edge
+  // By value in the rays' marks: after a byte store the compiler would load them again.
+  std::uint8_t* const state = m.state.data();
   for (int y = m.y0; y < m.y0 + m.rows; ++y)
     for (int x = m.x0; x < m.x0 + m.cols; ++x) {
       const std::size_t i = static_cast<std::size_t>(y - m.y0) * m.cols + (x - m.x0);
@@ -954,8 +956,8 @@ void markOccluded(LevelMap& m, const GridMap& g) {
       const float length = std::min(kMaxShadow, d * h / (H - h));
       const Eigen::Vector2f dir = ray.normalized();
       const int steps = static_cast<int>(length / cell);
-      detail::forEachRayCell(x, y, dir.x(), dir.y(), steps, level, [&](int px, int py) {
-        auto& st = m.state[static_cast<std::size_t>(py - m.y0) * m.cols + (px - m.x0)];
+      detail::forEachRayCell(x, y, dir.x(), dir.y(), steps, level, [state, x0 = m.x0, y0 = m.y0, cols = m.cols](int px, int py) {
+        std::uint8_t& st = state[static_cast<std::size_t>(py - y0) * cols + (px - x0)];
         if (st == kUnknown) st = kOccluded;
       });
     }

@@ -183,12 +183,14 @@ GridMap fillScanSurface(GridMap grid, const CloudView& cloud, const ScanImage& i
     const float max_cells = max_len / cell;
     return len2 <= max_cells * max_cells && (len2 <= short2 || std::abs(a.h - b.h) <= scan.max_step);
   };
-  const auto mark = [&](int col, int row, float h) {
-    if (!grid.contains(col, row)) return;
-    const std::size_t i = grid.index(col, row);
-    grid.occupied[i] = 1;
-    grid.free[i] = 0;
-    grid.max_height[i] = std::max(grid.max_height[i], h);
+  // The grid's layers and size by value: after a byte store the compiler would load them again.
+  const auto mark = [occupied = grid.occupied.data(), free = grid.free.data(), max_height = grid.max_height.data(),
+                     cols = grid.cols, rows = grid.rows](int col, int row, float h) {
+    if (col < 0 || row < 0 || col >= cols || row >= rows) return;  // GridMap::contains
+    const std::size_t i = static_cast<std::size_t>(row) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(col);
+    occupied[i] = 1;
+    free[i] = 0;
+    max_height[i] = std::max(max_height[i], h);
   };
   // Edges are drawn as well as the inside, so that slivers narrower than a cell leave no gaps.
   const auto drawEdge = [&](const Vertex& a, const Vertex& b) {
