@@ -1017,18 +1017,34 @@ void throwUnlessFinite(const float* h, int n, int x0, int y) {
   throw InvalidArgument(fmt::format("grid height {} m in cell ({}, {}) is not finite", *bad, x0 + (bad - h), y));
 }
 
-/// Full-resolution level over the window w: occupancy closed over gaps of kClose cells (sparse
-/// sensor rows), the filled cells taking the highest neighbouring height. A cell's state depends
-/// on the grid within 2 kClose + 2 cells of it (closing, near-free marking) and, where shadows
-/// earn credit, on low obstacles between it and the sensor up to kMaxShadow away: those are
-/// worked out over shadowWindow(w), so that every state of w is what the whole grid would give
-/// it, save for a band along w's edges that no placement reaches (see matchArea()).
+/// A level's states and heights down to the window `to`, within its own, in place (each row moves
+/// to an earlier place, and the buffers keep their pages from frame to frame).
+void cropLevel(LevelMap& m, const Window& to) {
+  for (int y = to.y0; y < to.y1; ++y) {
+    const std::size_t from = static_cast<std::size_t>(y - m.y0) * m.cols + (to.x0 - m.x0);
+    const std::size_t at = static_cast<std::size_t>(y - to.y0) * to.cols();
+    if (from == at) continue;
+    std::copy_n(m.state.begin() + static_cast<std::ptrdiff_t>(from), to.cols(), m.state.begin() + static_cast<std::ptrdiff_t>(at));
+    std::copy_n(m.height.begin() + static_cast<std::ptrdiff_t>(from), to.cols(), m.height.begin() + static_cast<std::ptrdiff_t>(at));
+  }
+  m.state.resize(static_cast<std::size_t>(to.cols()) * to.rows());
+  m.height.resize(m.state.size());
+  m.x0 = to.x0, m.y0 = to.y0, m.cols = to.cols(), m.rows = to.rows();
+}
+
+/// The cell states and heights of the full-resolution level over the window w: occupancy closed
+/// over gaps of kClose cells (sparse sensor rows), the filled cells taking the highest
+/// neighbouring height. A cell's state depends on the grid within 2 kClose + 2 cells of it
+/// (closing, near-free marking) and, where shadows earn credit, on low obstacles between it and
+/// the sensor up to kMaxShadow away: those are worked out over shadowWindow(w), so that every
+/// state of w is what the whole grid would give it, save for a band along w's edges that no
+/// placement reaches (see matchArea()).
 ///
-/// The level's pads (LevelMap::pack()) hold the cells of `read`, the cells that placements may
-/// read (not clipped to the grid), that lie beyond w, and kReadLanes more, a block's unused
-/// lanes. Pads of the farthest reach on every side made the fine level of a VGA frame 134,000
-/// cells for a window of 28,000, and filling them cost more than most placements.
-void fineLevel(const GridMap& g, float occluded_credit, const Window& w, const Window& read, LevelMap& m) {
+/// The level's pads (LevelMap::pack(), padsFor()) hold the cells that placements may read (not
+/// clipped to the grid) that lie beyond w, and kReadLanes more, a block's unused lanes. Pads of
+/// the farthest reach on every side made the fine level of a VGA frame 134,000 cells for a
+/// window of 28,000, and filling them cost more than most placements.
+void fineStates(const GridMap& g, float occluded_credit, const Window& w, LevelMap& m) {
   const Window ws = occluded_credit > 0.0f ? shadowWindow(w, g, 2 * kClose + 4) : w;
   Scratch& s = scratch();
   cropInto(g.occupied, g, ws, s.crop);
@@ -1077,29 +1093,40 @@ void fineLevel(const GridMap& g, float occluded_credit, const Window& w, const W
   m.occluded_credit = occluded_credit;
   if (occluded_credit > 0.0f) {
     markOccluded(m, g);
-    // Down to the window w, in place (w lies within ws, so each row moves to an earlier place
-    // and the buffers keep their pages from frame to frame).
-    for (int y = w.y0; y < w.y1; ++y) {
-      const std::size_t from = static_cast<std::size_t>(y - ws.y0) * ws.cols() + (w.x0 - ws.x0);
-      const std::size_t to = static_cast<std::size_t>(y - w.y0) * w.cols();
-      if (from == to) continue;
-      std::copy_n(m.state.begin() + static_cast<std::ptrdiff_t>(from), w.cols(), m.state.begin() + static_cast<std::ptrdiff_t>(to));
-      std::copy_n(m.height.begin() + static_cast<std::ptrdiff_t>(from), w.cols(), m.height.begin() + static_cast<std::ptrdiff_t>(to));
-    }
-    m.state.resize(static_cast<std::size_t>(w.cols()) * w.rows());
-    m.height.resize(m.state.size());
-    m.x0 = w.x0, m.y0 = w.y0, m.cols = w.cols(), m.rows = w.rows();
+    cropLevel(m, w);
   }
-  markNearFree(m, std::max(1, static_cast<int>(std::lround(kNear / g.cell_size))));
+}
+
+/// The reach of the full-resolution level's near-free marking [cells]: kNear.
+int nearCells(float cell) { return std::max(1, static_cast<int>(std::lround(kNear / cell))); }
+
+/// The pads of a level over the window w whose placements read the cells of `read`: the cells
+/// of read beyond w (off the grid: see fineLevel()), and kReadLanes more, a block's unused lanes.
+Pads padsFor(const Window& w, const Window& read) {
   const auto beyond = [](int by) { return kReadLanes + std::max(0, by); };
-  m.pack({beyond(w.x0 - read.x0), beyond(w.y0 - read.y0), beyond(read.x1 - w.x1), beyond(read.y1 - w.y1)});
+  return {beyond(w.x0 - read.x0), beyond(w.y0 - read.y0), beyond(read.x1 - w.x1), beyond(read.y1 - w.y1)};
+}
+
+/// The rest of the full-resolution level over its window, given its cell states (fineStates()):
+/// free cells near occupied ones marked, and the arrays of the placements laid out with `pads`.
+void finishFineLevel(LevelMap& m, const GridMap& g, const Pads& pads) {
+  markNearFree(m, nearCells(g.cell_size));
+  m.pack(pads);
+}
+
+/// Full-resolution level over the window w, for placements that read the cells of `read` (see
+/// fineStates() and padsFor()).
+void fineLevel(const GridMap& g, float occluded_credit, const Window& w, const Window& read, LevelMap& m) {
+  fineStates(g, occluded_credit, w, m);
+  finishFineLevel(m, g, padsFor(w, read));
 }
 
 /// Half resolution: a cell is occupied when any of its four is, free when none is occupied
-/// and at least two are free. Without `vectorized`, cell by cell only: the oracle of the eight
-/// at a time (referenceScoreAt() builds its half-resolution level so).
-void coarseLevel(const LevelMap& f, LevelMap& m, bool vectorized = true) {
-  const Pads pads{f.pad.left / 2 + 1, f.pad.top / 2 + 1, f.pad.right / 2 + 1, f.pad.bottom / 2 + 1};
+/// and at least two are free; its pads half those of the fine level (`fine_pads`), and one
+/// more. Without `vectorized`, cell by cell only: the oracle of the eight at a time
+/// (referenceScoreAt() builds its half-resolution level so).
+void coarseLevel(const LevelMap& f, const Pads& fine_pads, LevelMap& m, bool vectorized = true) {
+  const Pads pads{fine_pads.left / 2 + 1, fine_pads.top / 2 + 1, fine_pads.right / 2 + 1, fine_pads.bottom / 2 + 1};
   // The fine window starts on an even cell (matchArea()), so coarse cell X covers fine cells
   // 2X and 2X + 1 as on the whole grid.
   m.x0 = f.x0 / 2, m.y0 = f.y0 / 2;
@@ -1177,6 +1204,13 @@ void coarseLevel(const LevelMap& f, LevelMap& m, bool vectorized = true) {
   m.occluded_credit = f.occluded_credit;
   m.pack(pads, /*caps=*/true);
 }
+
+/// A template's best placement on the half-resolution level: its coarse score, rotation step
+/// and half-resolution cell.
+struct Hypothesis {
+  float score;
+  int t, a, col, row;
+};
 
 struct Seed {
   Eigen::Vector2f center;  // fine cell coordinates
@@ -1275,8 +1309,13 @@ struct BodyMatcher::Impl {
 
   std::vector<Seed> seeds(const GridMap& g) const;
   float scoreAt(const GridMap& grid, int t, float rotation, float col, float row, bool half, bool reference) const;
-  std::vector<BodyMatch> searchSeed(const LevelMap& fine_map, const LevelMap& coarse_map,
-                                    const GridMap& g, const Seed& seed) const;
+  /// The best few templates' coarse placements around a seed (the fine level's states and
+  /// heights only are read: see fineStates()), best first.
+  std::vector<Hypothesis> coarseSearch(const LevelMap& fine_map, const LevelMap& coarse_map, const Seed& seed) const;
+  /// The cells that refine() reads for these hypotheses (an empty window for none).
+  Window refineReads(const std::vector<Hypothesis>& best) const;
+  /// The seed's detection, if any: its best hypotheses refined on the fine level.
+  std::vector<BodyMatch> refine(const LevelMap& fine_map, const GridMap& g, const std::vector<Hypothesis>& best) const;
 };
 
 BodyMatcher::BodyMatcher(TemplateBank bank, const MatchConfig& config, const ComputeConfig& compute)
@@ -1505,13 +1544,8 @@ std::vector<Seed> BodyMatcher::Impl::seeds(const GridMap& g) const {
   return out;
 }
 
-std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
-                                                     const LevelMap& coarse_map,
-                                                     const GridMap& g, const Seed& seed) const {
-  struct Hypothesis {
-    float score;
-    int t, a, col, row;
-  };
+std::vector<Hypothesis> BodyMatcher::Impl::coarseSearch(const LevelMap& fine_map, const LevelMap& coarse_map,
+                                                        const Seed& seed) const {
   // 1. Coarse search: every template, the rotations that align its principal axis with the
   //    region's (all rotations for a round region), positions around the region's centre; along
   //    an elongated region in two rounds, every template turned a little from the axis, then
@@ -1563,7 +1597,7 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
       const std::size_t i = static_cast<std::size_t>(y - fine_map.y0) * fine_map.cols + (x - fine_map.x0);
       if (fine_map.state[i] != kOccupied) continue;
       distances.push_back((Eigen::Vector2f(x, y) - seed.center).norm());
-      const int h = fine_map.top_units[static_cast<std::size_t>(fine_map.at(x, y))];  // occupied: its height
+      const int h = heightUnits(fine_map.height[i]);  // what LevelMap::pack() gives it in top_units
       ++at_or_below[static_cast<std::size_t>(std::min(h, height_bins - 1)) + 1];
     }
   std::sort(distances.begin(), distances.end());
@@ -1704,11 +1738,29 @@ std::vector<BodyMatch> BodyMatcher::Impl::searchSeed(const LevelMap& fine_map,
   std::vector<Hypothesis> best;  // the best few, distinct templates
   for (const Hypothesis& h : tops)
     if (h.score >= least_coarse) best.push_back(h);
-  if (best.empty()) return {};
   std::sort(best.begin(), best.end(),
             [](const Hypothesis& x, const Hypothesis& y) { return x.score > y.score; });
   if (best.size() > kKeep) best.resize(kKeep);
+  return best;
+}
 
+Window BodyMatcher::Impl::refineReads(const std::vector<Hypothesis>& best) const {
+  Window r{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
+           std::numeric_limits<int>::min()};
+  for (const Hypothesis& h : best) {
+    if (h.score <= 0.0f) continue;  // not refined (see refine())
+    for (const RefineStep& st : refine_steps) {
+      const Rotated& t = fine[h.t][wrap(h.a + st.da)];
+      const int col = 2 * h.col + st.dc, row = 2 * h.row + st.dr;
+      r.x0 = std::min(r.x0, col + t.lo_dc), r.x1 = std::max(r.x1, col + t.hi_dc + 1);
+      r.y0 = std::min(r.y0, row + t.lo_dr), r.y1 = std::max(r.y1, row + t.hi_dr + 1);
+    }
+  }
+  return r;
+}
+
+std::vector<BodyMatch> BodyMatcher::Impl::refine(const LevelMap& fine_map, const GridMap& g,
+                                                 const std::vector<Hypothesis>& best) const {
   // 2. Refine the best few at full resolution, over the coarse search's steps: rotations
   //    within one coarse angle stride, positions within one coarse position stride. A
   //    placement is pruned below the winner so far and below the threshold: a winner under the
@@ -1805,27 +1857,52 @@ std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
   if (seeds.empty()) return {};
   const int margin = impl_->margin(grid.cell_size);
   const MatchArea area = matchArea(grid, seeds, margin);
-  fineLevel(grid, impl_->config.occluded_credit, area.window, area.read, fine_map);
-  coarseLevel(fine_map, coarse_map);
-  fine_map.avx2 = coarse_map.avx2 = impl_->avx2;
-
-  std::vector<std::vector<BodyMatch>> per_seed(seeds.size());
+  // The coarse search reads the half-resolution level and, of the fine one, only its states and
+  // heights (each seed's occupied cells); the refinement reads the fine level around the best
+  // few hypotheses. So the fine level's free cells are marked near occupied ones, and its
+  // placement arrays laid out, after the coarse search and only over the cells the refinement
+  // reads (within the window) and the near-free marking's reach more: the same states and
+  // arrays there as over the whole window (the ScoresAreTheWholeGrids test), and none where
+  // nothing is refined (callgrind, 3 frames: 128 beams 182.5 -> 176.9 M instructions, paper16
+  // 79.4 -> 78.0 M, five_people 150.2 -> 145.5 M).
+  fineStates(grid, impl_->config.occluded_credit, area.window, fine_map);
+  coarseLevel(fine_map, padsFor(area.window, area.read), coarse_map);
+  coarse_map.avx2 = impl_->avx2;
+  // Seeds are independent; results are kept in seed order, so they do not depend on the
+  // number of threads.
   const int threads = std::clamp(impl_->config.threads, 1, 64);
-  if (threads == 1 || seeds.size() < 2) {
-    for (std::size_t i = 0; i < seeds.size(); ++i)
-      per_seed[i] = impl_->searchSeed(fine_map, coarse_map, grid, seeds[i]);
-  } else {
-    // Seeds are independent; results are merged in seed order, so they do not depend on the
-    // number of threads.
+  const auto forEachSeed = [&](const auto& work) {
+    if (threads == 1 || seeds.size() < 2) {
+      for (std::size_t i = 0; i < seeds.size(); ++i) work(i);
+      return;
+    }
     std::atomic<std::size_t> next{0};
     std::vector<std::thread> pool;
     for (int k = 0; k < threads; ++k)
       pool.emplace_back([&] {
-        for (std::size_t i; (i = next++) < seeds.size();)
-          per_seed[i] = impl_->searchSeed(fine_map, coarse_map, grid, seeds[i]);
+        for (std::size_t i; (i = next++) < seeds.size();) work(i);
       });
     for (auto& th : pool) th.join();
+  };
+  std::vector<std::vector<Hypothesis>> hypotheses(seeds.size());
+  forEachSeed([&](std::size_t i) { hypotheses[i] = impl_->coarseSearch(fine_map, coarse_map, seeds[i]); });
+  Window reads{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
+               std::numeric_limits<int>::min()};
+  for (const std::vector<Hypothesis>& best : hypotheses) {
+    const Window r = impl_->refineReads(best);
+    reads = {std::min(reads.x0, r.x0), std::min(reads.y0, r.y0), std::max(reads.x1, r.x1), std::max(reads.y1, r.y1)};
   }
+  if (reads.x0 >= reads.x1 || reads.y0 >= reads.y1) return {};  // nothing to refine
+  const Window& w = area.window;
+  const int near = nearCells(grid.cell_size);
+  Window refined{std::max(w.x0, reads.x0 - near), std::max(w.y0, reads.y0 - near), std::min(w.x1, reads.x1 + near),
+                 std::min(w.y1, reads.y1 + near)};
+  refined.x1 = std::max(refined.x1, refined.x0), refined.y1 = std::max(refined.y1, refined.y0);
+  cropLevel(fine_map, refined);
+  finishFineLevel(fine_map, grid, padsFor(refined, reads));
+  fine_map.avx2 = impl_->avx2;
+  std::vector<std::vector<BodyMatch>> per_seed(seeds.size());
+  forEachSeed([&](std::size_t i) { per_seed[i] = impl_->refine(fine_map, grid, hypotheses[i]); });
   std::vector<BodyMatch> all;
   for (auto& v : per_seed) all.insert(all.end(), v.begin(), v.end());
   std::stable_sort(all.begin(), all.end(),
@@ -1856,7 +1933,7 @@ float BodyMatcher::Impl::scoreAt(const GridMap& grid, int t, float rotation, flo
   const int reach = margin(grid.cell_size);
   fineLevel(grid, config.occluded_credit, Window{0, 0, grid.cols, grid.rows},
             Window{-reach, -reach, grid.cols + reach, grid.rows + reach}, fine_map);
-  if (half) coarseLevel(fine_map, coarse_map, /*vectorized=*/!reference);
+  if (half) coarseLevel(fine_map, fine_map.pad, coarse_map, /*vectorized=*/!reference);
   fine_map.avx2 = coarse_map.avx2 = avx2;
   const int a = wrap(static_cast<int>(std::lround(rotation / (2.0f * kPi) * angles)));
   const Rotated& rt = (half ? coarse : fine).at(static_cast<std::size_t>(t)).at(static_cast<std::size_t>(a));

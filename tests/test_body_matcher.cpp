@@ -123,6 +123,40 @@ TEST(BodyMatcher, TwoPeopleTwoDetections) {
   EXPECT_EQ(matcher.match(a).size(), 2u);
 }
 
+TEST(BodyMatcher, ScoresAreTheWholeGridsAtTheirPlacements) {
+  // The search lays out the full-resolution level only around the placements it refines;
+  // scoreAt() lays it out over the whole grid. Each detection's score must be scoreAt()'s at
+  // its own placement, to the bit: two people, one beside a bench higher than any template
+  // (occupied cells at the edge of what the refinement reads), with and without shadow credit.
+  GridMap g = gridWithBody({1.75f, 1.0f}, standardPoses()[0], {1.0f, 1.1f}, 0.3f);
+  const GridMap other = gridWithBody({1.6f, 1.0f}, standardPoses()[2], {2.8f, 2.9f}, 2.0f);
+  for (std::size_t i = 0; i < g.occupied.size(); ++i)
+    if (other.occupied[i]) g.occupied[i] = 1, g.free[i] = 0, g.max_height[i] = other.max_height[i];
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      const Eigen::Vector2f p = g.cellCenter(static_cast<float>(c), static_cast<float>(r));
+      if (p.x() > 0.2f && p.x() < 1.8f && p.y() > 1.6f && p.y() < 1.9f) {
+        const std::size_t i = g.index(c, r);
+        g.occupied[i] = 1, g.free[i] = 0, g.max_height[i] = 0.5f;
+      }
+    }
+  g.sensor_height = 0.8f;
+  for (const float credit : {0.0f, 0.3f}) {
+    MatchConfig config;
+    config.occluded_credit = credit;
+    const BodyMatcher matcher(makeDefaultTemplateBank(0.02f), config);
+    const auto found = matcher.match(g);
+    ASSERT_EQ(found.size(), 2u) << credit;
+    for (const BodyMatch& m : found) {
+      const BodyTemplate& t = matcher.bank().templates.at(static_cast<std::size_t>(m.template_index));
+      const float rotation = m.heading - std::atan2(t.head.y() - t.feet.y(), t.head.x() - t.feet.x());
+      const Eigen::Vector2f cell = g.toCell(m.center);
+      EXPECT_EQ(m.score, matcher.scoreAt(g, m.template_index, rotation, std::round(cell.x()), std::round(cell.y())))
+          << credit;
+    }
+  }
+}
+
 TEST(BodyMatcher, ThreadsGiveIdenticalResults) {
   MatchConfig one, two;
   two.threads = 2;
