@@ -1381,13 +1381,8 @@ BodyMatcher& BodyMatcher::operator=(BodyMatcher&&) noexcept = default;
 
 const TemplateBank& BodyMatcher::bank() const { return impl_->bank; }
 
-/// The occupied cells of each group of occupied cells connected across gaps of up to `join`
-/// cells (8-connected after dilation by `join`), in the raster order of each group's first
-/// cell. Connected by runs: the dilated cells of each row as runs, runs of neighbouring rows
-/// that touch (8-connected) joined by union-find, so that the cost follows the runs and not
-/// the cells (the group dilation of a LiDAR's grid covers hundreds of thousands of cells).
-std::vector<std::vector<Eigen::Vector2f>> regionsOf(const GridMap& g, int join) {
-  // Over the occupied cells' bounding box grown by `join` only: nothing joins beyond it.
+/// The bounding box of the grid's occupied cells (x0 >= x1 for none).
+Window occupiedBox(const GridMap& g) {
   Window box{g.cols, g.rows, 0, 0};
   for (int y = 0; y < g.rows; ++y) {
     const std::uint8_t* row = g.occupied.data() + g.index(0, y);
@@ -1404,8 +1399,19 @@ std::vector<std::vector<Eigen::Vector2f>> regionsOf(const GridMap& g, int join) 
     box.x0 = std::min(box.x0, x), box.x1 = std::max(box.x1, last + 1);
     box.y0 = std::min(box.y0, y), box.y1 = std::max(box.y1, y + 1);
   }
-  if (box.x0 >= box.x1) return {};
-  box = box.grown(join, g);
+  return box;
+}
+
+/// The occupied cells of each group of occupied cells connected across gaps of up to `join`
+/// cells (8-connected after dilation by `join`), in the raster order of each group's first
+/// cell; `occupied_box` is occupiedBox(g). Connected by runs: the dilated cells of each row as
+/// runs, runs of neighbouring rows that touch (8-connected) joined by union-find, so that the
+/// cost follows the runs and not the cells (the group dilation of a LiDAR's grid covers
+/// hundreds of thousands of cells).
+std::vector<std::vector<Eigen::Vector2f>> regionsOf(const GridMap& g, const Window& occupied_box, int join) {
+  // Over the occupied cells' bounding box grown by `join` only: nothing joins beyond it.
+  if (occupied_box.x0 >= occupied_box.x1) return {};
+  const Window box = occupied_box.grown(join, g);
   Scratch& scr = scratch();
   cropInto(g.occupied, g, box, scr.region_crop);
   std::vector<std::uint8_t>& joined = scr.joined;
@@ -1494,6 +1500,7 @@ std::vector<Seed> BodyMatcher::Impl::seeds(const GridMap& g) const {
                    (elongated ? 0.08f : 0.14f) / cell});
   };
   const int join = std::max(1, static_cast<int>(std::lround(config.join_radius / cell)));
+  const Window occupied_box = occupiedBox(g);  // once for both groupings (a LiDAR's grid has a million cells)
   // A region's key: its first cell in raster order. A group of regions (below) is one region
   // alone exactly when the region holding the group's first cell has the group's size.
   const auto keyOf = [&](const std::vector<Eigen::Vector2f>& cells) {
@@ -1502,7 +1509,7 @@ std::vector<Seed> BodyMatcher::Impl::seeds(const GridMap& g) const {
     return key;
   };
   std::unordered_map<std::size_t, std::size_t> size_of_region;  // by key
-  for (const auto& cells : regionsOf(g, join)) {
+  for (const auto& cells : regionsOf(g, occupied_box, join)) {
     size_of_region[keyOf(cells)] = cells.size();
     if (static_cast<float>(cells.size()) < min_cells) continue;
     const float extent = extentOf(cells) * cell;
@@ -1535,7 +1542,7 @@ std::vector<Seed> BodyMatcher::Impl::seeds(const GridMap& g) const {
   // A body whose clothing returns no depth falls apart into pieces (a torso, two shoes):
   // regions within kGroupGap of each other are searched together too.
   const int group = std::max(join + 1, static_cast<int>(std::lround(kGroupGap / cell)));
-  for (const auto& cells : regionsOf(g, group)) {
+  for (const auto& cells : regionsOf(g, occupied_box, group)) {
     if (static_cast<float>(cells.size()) < min_cells) continue;
     if (size_of_region[keyOf(cells)] == cells.size()) continue;  // one piece, searched above
     // The pieces' centroid is pulled toward the densest piece: search farther along.
