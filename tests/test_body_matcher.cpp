@@ -46,6 +46,24 @@ GridMap gridWithBody(const BodyShape& shape, const BodyPose& pose, Eigen::Vector
   return g;
 }
 
+/// g with the occupied cells of `other` (a grid of the same layout) stamped in.
+void addOccupied(GridMap& g, const GridMap& other) {
+  for (std::size_t i = 0; i < g.occupied.size(); ++i)
+    if (other.occupied[i]) g.occupied[i] = 1, g.free[i] = 0, g.max_height[i] = other.max_height[i];
+}
+
+/// g with a box `height` m high over the plane rectangle (lo, hi) [m], a bench or a table.
+void addBox(GridMap& g, Eigen::Vector2f lo, Eigen::Vector2f hi, float height) {
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      const Eigen::Vector2f p = g.cellCenter(static_cast<float>(c), static_cast<float>(r));
+      if (p.x() > lo.x() && p.x() < hi.x() && p.y() > lo.y() && p.y() < hi.y()) {
+        const std::size_t i = g.index(c, r);
+        g.occupied[i] = 1, g.free[i] = 0, g.max_height[i] = height;
+      }
+    }
+}
+
 float angleDiffDeg(float a, float b) {
   float d = std::fmod(std::abs(a - b), 2.0f * float(M_PI));
   if (d > float(M_PI)) d = 2.0f * float(M_PI) - d;
@@ -117,9 +135,7 @@ TEST(BodyMatcher, ABodyOutlineAtOneHeightIsNoBody) {
 TEST(BodyMatcher, TwoPeopleTwoDetections) {
   const BodyMatcher matcher(makeDefaultTemplateBank(0.02f), MatchConfig{});
   GridMap a = gridWithBody({1.75f, 1.0f}, standardPoses()[0], {1.0f, 1.0f}, 0.3f);
-  const GridMap b = gridWithBody({1.6f, 1.0f}, standardPoses()[2], {2.8f, 2.9f}, 2.0f);
-  for (std::size_t i = 0; i < a.occupied.size(); ++i)
-    if (b.occupied[i]) a.occupied[i] = 1, a.free[i] = 0, a.max_height[i] = b.max_height[i];
+  addOccupied(a, gridWithBody({1.6f, 1.0f}, standardPoses()[2], {2.8f, 2.9f}, 2.0f));
   EXPECT_EQ(matcher.match(a).size(), 2u);
 }
 
@@ -129,17 +145,8 @@ TEST(BodyMatcher, ScoresAreTheWholeGridsAtTheirPlacements) {
   // its own placement, to the bit: two people, one beside a bench higher than any template
   // (occupied cells at the edge of what the refinement reads), with and without shadow credit.
   GridMap g = gridWithBody({1.75f, 1.0f}, standardPoses()[0], {1.0f, 1.1f}, 0.3f);
-  const GridMap other = gridWithBody({1.6f, 1.0f}, standardPoses()[2], {2.8f, 2.9f}, 2.0f);
-  for (std::size_t i = 0; i < g.occupied.size(); ++i)
-    if (other.occupied[i]) g.occupied[i] = 1, g.free[i] = 0, g.max_height[i] = other.max_height[i];
-  for (int r = 0; r < g.rows; ++r)
-    for (int c = 0; c < g.cols; ++c) {
-      const Eigen::Vector2f p = g.cellCenter(static_cast<float>(c), static_cast<float>(r));
-      if (p.x() > 0.2f && p.x() < 1.8f && p.y() > 1.6f && p.y() < 1.9f) {
-        const std::size_t i = g.index(c, r);
-        g.occupied[i] = 1, g.free[i] = 0, g.max_height[i] = 0.5f;
-      }
-    }
+  addOccupied(g, gridWithBody({1.6f, 1.0f}, standardPoses()[2], {2.8f, 2.9f}, 2.0f));
+  addBox(g, {0.2f, 1.6f}, {1.8f, 1.9f}, 0.5f);
   g.sensor_height = 0.8f;
   for (const float credit : {0.0f, 0.3f}) {
     MatchConfig config;
@@ -162,9 +169,7 @@ TEST(BodyMatcher, ThreadsGiveIdenticalResults) {
   two.threads = 2;
   const auto bank = makeDefaultTemplateBank(0.02f);
   GridMap a = gridWithBody({1.75f, 1.0f}, standardPoses()[4], {1.0f, 1.0f}, 1.3f);
-  const GridMap b = gridWithBody({1.8f, 1.1f}, standardPoses()[9], {2.8f, 2.9f}, 4.0f);
-  for (std::size_t i = 0; i < a.occupied.size(); ++i)
-    if (b.occupied[i]) a.occupied[i] = 1, a.free[i] = 0, a.max_height[i] = b.max_height[i];
+  addOccupied(a, gridWithBody({1.8f, 1.1f}, standardPoses()[9], {2.8f, 2.9f}, 4.0f));
   const auto r1 = BodyMatcher(bank, one).match(a), r2 = BodyMatcher(bank, two).match(a);
   ASSERT_EQ(r1.size(), r2.size());
   for (std::size_t i = 0; i < r1.size(); ++i) {
@@ -224,14 +229,7 @@ TEST(BodyMatcher, SearchReachesTheExhaustiveBestBesideFurniture) {
   const BodyMatcher matcher(makeDefaultTemplateBank(0.02f), MatchConfig{});
   const Eigen::Vector2f centre(2.0f, 2.0f);
   GridMap g = gridWithBody({1.75f, 1.0f}, standardPoses()[0], centre, 0.3f);
-  for (int r = 0; r < g.rows; ++r)
-    for (int c = 0; c < g.cols; ++c) {
-      const Eigen::Vector2f p = g.cellCenter(static_cast<float>(c), static_cast<float>(r));
-      if (p.x() > 1.2f && p.x() < 2.6f && p.y() > 2.55f && p.y() < 3.05f) {
-        const std::size_t i = g.index(c, r);
-        g.occupied[i] = 1, g.free[i] = 0, g.max_height[i] = 0.55f;
-      }
-    }
+  addBox(g, {1.2f, 2.55f}, {2.6f, 3.05f}, 0.55f);
   const auto found = matcher.match(g);
   ASSERT_EQ(found.size(), 1u);
   EXPECT_LT((found[0].center - centre).norm(), 0.1f);
@@ -684,18 +682,8 @@ TEST(BodyMatcher, HalfResolutionScoresAreTheReferenceScores) {
   // with and without shadow credit.
   const Eigen::Vector2f centre(2.0f, 2.0f);
   GridMap g = gridWithBody({1.85f, 1.0f}, standardPoses()[0], centre, 0.0f);
-  const auto box = [&g](float u0, float u1, float v0, float v1, float h) {
-    for (int r = 0; r < g.rows; ++r)
-      for (int c = 0; c < g.cols; ++c) {
-        const Eigen::Vector2f p = g.cellCenter(static_cast<float>(c), static_cast<float>(r));
-        if (p.x() > u0 && p.x() < u1 && p.y() > v0 && p.y() < v1) {
-          const std::size_t i = g.index(c, r);
-          g.occupied[i] = 1, g.free[i] = 0, g.max_height[i] = h;
-        }
-      }
-  };
-  box(1.4f, 2.4f, 2.3f, 2.6f, 0.25f);   // along the body's side, touching it
-  box(2.95f, 3.3f, 1.6f, 2.4f, 0.35f);  // across the end of the body
+  addBox(g, {1.4f, 2.3f}, {2.4f, 2.6f}, 0.25f);   // along the body's side, touching it
+  addBox(g, {2.95f, 1.6f}, {3.3f, 2.4f}, 0.35f);  // across the end of the body
   // Along the other side, floor seen in patches (every cell of a diagonal in three unseen), so
   // that half-resolution cells hold one, two or three free cells of four.
   for (int r = 0; r < g.rows; ++r)
