@@ -1306,6 +1306,14 @@ struct BodyMatcher::Impl {
   [[nodiscard]] int margin(float cell) const {
     return static_cast<int>(std::ceil(max_template_reach + (kRingWidth + kMaxSearchReach) / cell)) + 8;
   }
+  /// The same around one seed, whose positions lie within hypot(along, across) of its centre
+  /// (coarseSearch(); the refinement's steps and the coarse cells' rounding are within the 8):
+  /// the cells its search reads (its count of occupied cells reads max(along, across) + 3 +
+  /// max_template_reach). kMaxSearchReach is the farthest along of any seed: the windows of
+  /// seeds that search less far were up to 12 cells wider each way than they read.
+  [[nodiscard]] int margin(float cell, const Seed& seed) const {
+    return static_cast<int>(std::ceil(max_template_reach + kRingWidth / cell + std::hypot(seed.along, seed.across))) + 8;
+  }
 
   std::vector<Seed> seeds(const GridMap& g) const;
   float scoreAt(const GridMap& grid, int t, float rotation, float col, float row, bool half, bool reference) const;
@@ -1816,7 +1824,7 @@ namespace {
 
 /// Where the search around the seeds reads, and the window the levels are built over.
 struct MatchArea {
-  Window read;    // each seed's centre grown by `margin` (the farthest search offset, a
+  Window read;    // each seed's centre grown by its margin (its farthest search offset, a
                   // template's reach and its ring: Impl::margin()), on the grid or not
   Window window;  // read grown by 16 cells (the band along the window's edges where states may
                   // differ from the whole grid's, fineLevel()) within the grid, starting on even
@@ -1825,12 +1833,14 @@ struct MatchArea {
 
 /// The levels are built over the seeds' window only: a LiDAR's grid has a million cells, most
 /// of them far from anything.
-MatchArea matchArea(const GridMap& g, const std::vector<Seed>& seeds, int margin) {
+template <class MarginOf>
+MatchArea matchArea(const GridMap& g, const std::vector<Seed>& seeds, const MarginOf& marginOf) {
   MatchArea area;
   Window& r = area.read;
   r = {std::numeric_limits<int>::max(), std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
        std::numeric_limits<int>::min()};
   for (const Seed& s : seeds) {
+    const int margin = marginOf(s);
     const int x = static_cast<int>(std::floor(s.center.x())), y = static_cast<int>(std::floor(s.center.y()));
     r.x0 = std::min(r.x0, x - margin), r.y0 = std::min(r.y0, y - margin);
     r.x1 = std::max(r.x1, x + margin + 1), r.y1 = std::max(r.y1, y + margin + 1);
@@ -1862,8 +1872,7 @@ std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
   LevelMap& coarse_map = coarse_buffer;
   const std::vector<Seed> seeds = impl_->seeds(grid);
   if (seeds.empty()) return {};
-  const int margin = impl_->margin(grid.cell_size);
-  const MatchArea area = matchArea(grid, seeds, margin);
+  const MatchArea area = matchArea(grid, seeds, [&](const Seed& s) { return impl_->margin(grid.cell_size, s); });
   // The coarse search reads the half-resolution level and, of the fine one, only its states and
   // heights (each seed's occupied cells); the refinement reads the fine level around the best
   // few hypotheses. So the fine level's free cells are marked near occupied ones, and its
