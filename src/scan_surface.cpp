@@ -26,8 +26,9 @@ const float* packedPoints(const CloudView& cloud) {
 }
 
 /// Ring of each point by elevation angle: runs of occupied histogram bins (gaps of one empty
-/// bin allowed) are beams. Returns -1 for points in no ring; `rings` receives the count.
-std::vector<int> ringsByElevation(const CloudView& cloud, int& rings) {
+/// bin allowed) are beams. Returns -1 for points in no ring; `per_ring` receives each ring's
+/// points.
+std::vector<int> ringsByElevation(const CloudView& cloud, std::vector<int>& per_ring) {
   const int bins = static_cast<int>(std::lround(180.0f / kBinDeg)) + 1;
   std::vector<int> bin_of(cloud.points.size(), -1);
   std::vector<int> count(static_cast<std::size_t>(bins), 0);
@@ -50,11 +51,11 @@ std::vector<int> ringsByElevation(const CloudView& cloud, int& rings) {
   // A run too wide is not one beam (an unorganized camera cloud has every elevation); a run
   // with a sliver of the fullest ring's returns is stray points between beams.
   std::vector<int> ring_of_bin(static_cast<std::size_t>(bins), -1);
-  rings = 0;
+  per_ring.clear();
   for (const Run& r : runs) {
     if ((r.last - r.first) * kBinDeg > kMaxRingDeg || r.points < std::max(3, fullest / 50)) continue;
-    for (int b = r.first; b <= r.last; ++b) ring_of_bin[static_cast<std::size_t>(b)] = rings;
-    ++rings;
+    for (int b = r.first; b <= r.last; ++b) ring_of_bin[static_cast<std::size_t>(b)] = static_cast<int>(per_ring.size());
+    per_ring.push_back(r.points);
   }
   for (int& b : bin_of)
     if (b >= 0) b = ring_of_bin[static_cast<std::size_t>(b)];
@@ -62,17 +63,19 @@ std::vector<int> ringsByElevation(const CloudView& cloud, int& rings) {
 }
 
 /// Ring of each point from the driver's ring numbers, made consecutive (a ring that returned
-/// nothing leaves no gap). Returns -1 for non-finite points.
-std::vector<int> ringsByField(const CloudView& cloud, int& rings) {
+/// nothing leaves no gap). Returns -1 for non-finite points; `per_ring` receives each ring's
+/// points.
+std::vector<int> ringsByField(const CloudView& cloud, std::vector<int>& per_ring) {
   std::vector<int> rank(65536, -1);
   for (std::size_t i = 0; i < cloud.points.size(); ++i)
     if (isFinite(cloud.points[i])) rank[cloud.rings[i]] = 0;
-  rings = 0;
+  int rings = 0;
   for (int& r : rank)
     if (r == 0) r = rings++;
+  per_ring.assign(static_cast<std::size_t>(rings), 0);
   std::vector<int> ring(cloud.points.size(), -1);
   for (std::size_t i = 0; i < cloud.points.size(); ++i)
-    if (isFinite(cloud.points[i])) ring[i] = rank[cloud.rings[i]];
+    if (isFinite(cloud.points[i])) ++per_ring[static_cast<std::size_t>(ring[i] = rank[cloud.rings[i]])];
   return ring;
 }
 
@@ -87,16 +90,14 @@ ScanImage organizeScan(const CloudView& cloud) {
       image.index[i] = isFinite(cloud.points[i]) ? static_cast<std::int32_t>(i) : -1;
     return image;
   }
-  int rings = 0;
+  std::vector<int> per_ring;  // points of each ring
   const std::vector<int> ring = cloud.rings.size() == cloud.points.size() && !cloud.rings.empty()
-                                    ? ringsByField(cloud, rings)
-                                    : ringsByElevation(cloud, rings);
+                                    ? ringsByField(cloud, per_ring)
+                                    : ringsByElevation(cloud, per_ring);
+  const int rings = static_cast<int>(per_ring.size());
   if (rings < kMinRings) return {};
 
   // Azimuth step: the median gap between the returns of the fullest ring.
-  std::vector<int> per_ring(static_cast<std::size_t>(rings), 0);
-  for (const int r : ring)
-    if (r >= 0) ++per_ring[static_cast<std::size_t>(r)];
   const int fullest = static_cast<int>(std::max_element(per_ring.begin(), per_ring.end()) - per_ring.begin());
   std::vector<double> azimuths;
   for (std::size_t i = 0; i < ring.size(); ++i)
