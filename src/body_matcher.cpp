@@ -108,10 +108,12 @@ struct Rotated {
   std::vector<Block> wide;
   std::vector<std::int16_t> wide_h;  // expected height of each block's cells [kHeightUnit]
   std::size_t wide_screen_blocks = 0;  // blocks of the screening sample
+  std::vector<std::uint32_t> wide_cells_before;  // body cells in the blocks before each (and all)
   // The same, kWideLanes16 cells a block, for the AVX2 first pass.
   std::vector<Block> wide16;
   std::vector<std::int16_t> wide16_h;
   std::size_t wide16_screen_blocks = 0;
+  std::vector<std::uint32_t> wide16_cells_before;
   std::vector<Block> wide_ring;        // the ring
   std::vector<Run> runs;               // the body's runs, for the cap bound and the ring
   std::vector<Run> hull_runs;          // the runs of the body and its ring together
@@ -475,6 +477,13 @@ Rotated rotateTemplate(const BodyTemplate& t, float src_cell, float theta, float
     blocksOf(out.runs, kWideLanes16, out.wide16, out.wide16_screen_blocks, cells,
              [&](std::ptrdiff_t i) { out.wide16_h.push_back(i < 0 ? 0 : heightUnits(canvas[i])); });
   }
+  const auto cellsBefore = [](const std::vector<Block>& blocks) {
+    std::vector<std::uint32_t> before(blocks.size() + 1, 0);
+    for (std::size_t i = 0; i < blocks.size(); ++i) before[i + 1] = before[i] + blocks[i].lanes;
+    return before;
+  };
+  out.wide_cells_before = cellsBefore(out.wide);
+  out.wide16_cells_before = cellsBefore(out.wide16);
   blocksOf(out.runs, kLanes, out.body, unused, cells, [&](std::ptrdiff_t i) {
     out.h.push_back(i < 0 ? 0.0f : canvas[i]);
     out.slice.push_back(i < 0 ? 0 : slice[i]);
@@ -523,9 +532,9 @@ float reliefOf(const std::array<float, kMaxSlices>& top, const std::array<int, k
 }
 
 #if defined(GPPC_AVX2_KERNELS)
-/// The first pass's sums over some blocks of a placement: whole units, known cells, cells.
+/// The first pass's sums over some blocks of a placement: whole units and known cells.
 struct FirstPassSums {
-  int units = 0, known = 0, cells = 0;
+  int units = 0, known = 0;
 };
 
 /// Sixteen 16-bit lanes, and the AVX2 helpers of firstPassAvx2().
@@ -586,7 +595,6 @@ using Wide16 = std::int16_t __attribute__((vector_size(32)));
       const W credit = credit_units - off;
       sum += used & (loadWide16(evidence + at) + (credit > 0 ? credit : W{}));
       seen += used & loadWide16(known + at);
-      sums.cells += b.lanes;
     }
     sums.units += sumOfWide16(sum), sums.known += sumOfWide16(seen);
   }
@@ -756,6 +764,8 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
     const std::int16_t* expected = avx2 ? t.wide16_h.data() : t.wide_h.data();
     const std::size_t screen_blocks = avx2 ? t.wide16_screen_blocks : t.wide_screen_blocks;
     const std::size_t total = avx2 ? t.wide16.size() : t.wide.size();
+    // The body cells of the blocks summed so far, by their count: not counted block by block.
+    const std::uint32_t* cells_before = avx2 ? t.wide16_cells_before.data() : t.wide_cells_before.data();
     const std::size_t chunk = 256 / (avx2 ? kWideLanes16 : kWideLanes);
     float ring = 0.0f;
     bool ring_counted = false;
@@ -768,7 +778,7 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
       if (avx2) {
         const FirstPassSums p = firstPassAvx2(blocks, expected, i, stop, m.top_units.data() + origin,
                                               m.evidence.data() + origin, m.known.data() + origin, m.stride);
-        sum_units += p.units, known_cells += p.known, done += p.cells, i = stop;
+        sum_units += p.units, known_cells += p.known, i = stop;
       }
 #endif
       while (i < stop) {
@@ -780,10 +790,10 @@ float placementScoreAt(const LevelMap& m, const Rotated& t, int col, int row, fl
           const WideLanes credit = maxOf(credit_units - maxOf(d, -d), WideLanes{});
           sum_lanes += used & (cellsOf(m.evidence, b, 0) + credit);
           known_lanes += used & cellsOf(m.known, b, 0);
-          done += b.lanes;
         }
         sum_units += sumOfWide(sum_lanes), known_cells += sumOfWide(known_lanes);
       }
+      done = static_cast<int>(cells_before[stop]);
       const float so_far = static_cast<float>(sum_units) / kScoreUnits, known = static_cast<float>(known_cells);
       if (sample_now) {
         // The sample's score, as if the rest of the body looked the same.
