@@ -979,8 +979,24 @@ struct Window {
   [[nodiscard]] int cols() const { return x1 - x0; }
   [[nodiscard]] int rows() const { return y1 - y0; }
   /// Grown by `by` cells on every side, within the grid.
-  [[nodiscard]] Window grown(int by, const GridMap& g) const {
-    return {std::max(0, x0 - by), std::max(0, y0 - by), std::min(g.cols, x1 + by), std::min(g.rows, y1 + by)};
+  [[nodiscard]] Window grown(int by, const GridMap& g) const { return grownWithin(by, {0, 0, g.cols, g.rows}); }
+  /// Grown by `by` cells on every side, within `bounds` (empty, x1 = x0 or y1 = y0, if it
+  /// falls outside them).
+  [[nodiscard]] Window grownWithin(int by, const Window& bounds) const {
+    Window w{std::max(bounds.x0, x0 - by), std::max(bounds.y0, y0 - by), std::min(bounds.x1, x1 + by),
+             std::min(bounds.y1, y1 + by)};
+    w.x1 = std::max(w.x1, w.x0), w.y1 = std::max(w.y1, w.y0);
+    return w;
+  }
+  [[nodiscard]] bool empty() const { return x0 >= x1 || y0 >= y1; }
+  /// No cell: what include() starts from.
+  static Window none() {
+    return {std::numeric_limits<int>::max(), std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
+            std::numeric_limits<int>::min()};
+  }
+  /// Grown to hold o as well.
+  void include(const Window& o) {
+    x0 = std::min(x0, o.x0), y0 = std::min(y0, o.y0), x1 = std::max(x1, o.x1), y1 = std::max(y1, o.y1);
   }
 };
 
@@ -1312,7 +1328,7 @@ struct BodyMatcher::Impl {
   [[nodiscard]] float theta(int a) const { return 2.0f * kPi * static_cast<float>(a) / angles; }
   [[nodiscard]] int wrap(int a) const { return ((a % angles) + angles) % angles; }
   /// Off-grid cells around the fine level that the placements around a seed can reach: the
-  /// farthest search offset (seeds() and searchSeed()), a template's reach and its ring.
+  /// farthest search offset (seeds() and coarseSearch()), a template's reach and its ring.
   [[nodiscard]] int margin(float cell) const {
     return static_cast<int>(std::ceil(max_template_reach + (kRingWidth + kMaxSearchReach) / cell)) + 8;
   }
@@ -1379,7 +1395,7 @@ BodyMatcher::BodyMatcher(TemplateBank bank, const MatchConfig& config, const Com
                                           "at most 65535", t.name, hull_cells));
     }
     // The highest height any rotation expects of a body cell (see the credit bound in
-    // searchSeed()).
+    // coarseSearch()).
     int top = 0;
     std::size_t least_cells = f.front().cells;  // ... and the fewest cells a rotation has
     for (const Rotated& r : f) {
@@ -1399,7 +1415,7 @@ BodyMatcher& BodyMatcher::operator=(BodyMatcher&&) noexcept = default;
 
 const TemplateBank& BodyMatcher::bank() const { return impl_->bank; }
 
-/// The bounding box of the grid's occupied cells (x0 >= x1 for none).
+/// The bounding box of the grid's occupied cells (empty for none).
 Window occupiedBox(const GridMap& g) {
   Window box{g.cols, g.rows, 0, 0};
   for (int y = 0; y < g.rows; ++y) {
@@ -1428,7 +1444,7 @@ Window occupiedBox(const GridMap& g) {
 /// hundreds of thousands of cells).
 std::vector<std::vector<Eigen::Vector2f>> regionsOf(const GridMap& g, const Window& occupied_box, int join) {
   // Over the occupied cells' bounding box grown by `join` only: nothing joins beyond it.
-  if (occupied_box.x0 >= occupied_box.x1) return {};
+  if (occupied_box.empty()) return {};
   const Window box = occupied_box.grown(join, g);
   Scratch& scr = scratch();
   cropInto(g.occupied, g, box, scr.region_crop);
@@ -1770,15 +1786,13 @@ std::vector<Hypothesis> BodyMatcher::Impl::coarseSearch(const LevelMap& fine_map
 }
 
 Window BodyMatcher::Impl::refineReads(const std::vector<Hypothesis>& best) const {
-  Window r{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
-           std::numeric_limits<int>::min()};
+  Window r = Window::none();
   for (const Hypothesis& h : best) {
     if (h.score <= 0.0f) continue;  // not refined (see refine())
     for (const RefineStep& st : refine_steps) {
       const Rotated& t = fine[h.t][wrap(h.a + st.da)];
       const int col = 2 * h.col + st.dc, row = 2 * h.row + st.dr;
-      r.x0 = std::min(r.x0, col + t.lo_dc), r.x1 = std::max(r.x1, col + t.hi_dc + 1);
-      r.y0 = std::min(r.y0, row + t.lo_dr), r.y1 = std::max(r.y1, row + t.hi_dr + 1);
+      r.include({col + t.lo_dc, row + t.lo_dr, col + t.hi_dc + 1, row + t.hi_dr + 1});
     }
   }
   return r;
@@ -1847,13 +1861,11 @@ template <class MarginOf>
 MatchArea matchArea(const GridMap& g, const std::vector<Seed>& seeds, const MarginOf& marginOf) {
   MatchArea area;
   Window& r = area.read;
-  r = {std::numeric_limits<int>::max(), std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
-       std::numeric_limits<int>::min()};
+  r = Window::none();
   for (const Seed& s : seeds) {
     const int margin = marginOf(s);
     const int x = static_cast<int>(std::floor(s.center.x())), y = static_cast<int>(std::floor(s.center.y()));
-    r.x0 = std::min(r.x0, x - margin), r.y0 = std::min(r.y0, y - margin);
-    r.x1 = std::max(r.x1, x + margin + 1), r.y1 = std::max(r.y1, y + margin + 1);
+    r.include({x - margin, y - margin, x + margin + 1, y + margin + 1});
   }
   Window& w = area.window;
   w = r.grown(16, g);
@@ -1912,18 +1924,10 @@ std::vector<BodyMatch> BodyMatcher::match(const GridMap& grid) const {
   };
   std::vector<std::vector<Hypothesis>> hypotheses(seeds.size());
   forEachSeed([&](std::size_t i) { hypotheses[i] = impl_->coarseSearch(fine_map, coarse_map, seeds[i]); });
-  Window reads{std::numeric_limits<int>::max(), std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
-               std::numeric_limits<int>::min()};
-  for (const std::vector<Hypothesis>& best : hypotheses) {
-    const Window r = impl_->refineReads(best);
-    reads = {std::min(reads.x0, r.x0), std::min(reads.y0, r.y0), std::max(reads.x1, r.x1), std::max(reads.y1, r.y1)};
-  }
-  if (reads.x0 >= reads.x1 || reads.y0 >= reads.y1) return {};  // nothing to refine
-  const Window& w = area.window;
-  const int near = nearCells(grid.cell_size);
-  Window refined{std::max(w.x0, reads.x0 - near), std::max(w.y0, reads.y0 - near), std::min(w.x1, reads.x1 + near),
-                 std::min(w.y1, reads.y1 + near)};
-  refined.x1 = std::max(refined.x1, refined.x0), refined.y1 = std::max(refined.y1, refined.y0);
+  Window reads = Window::none();
+  for (const std::vector<Hypothesis>& best : hypotheses) reads.include(impl_->refineReads(best));
+  if (reads.empty()) return {};  // nothing to refine
+  const Window refined = reads.grownWithin(nearCells(grid.cell_size), area.window);
   cropLevel(fine_map, refined);
   finishFineLevel(fine_map, grid, padsFor(refined, reads));
   fine_map.avx2 = impl_->avx2;

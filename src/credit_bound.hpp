@@ -1,4 +1,4 @@
-// The credit bound of the matcher's template skip (searchSeed() in body_matcher.cpp), apart so
+// The credit bound of the matcher's template skip (coarseSearch() in body_matcher.cpp), apart so
 // that a test can hold it against brute force and against the matcher's own scores.
 #pragma once
 
